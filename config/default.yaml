@@ -1,0 +1,49 @@
+# contour_grouping: default parameters of the method (Adluru et al., ICCV 2007).
+# Every key is optional; a missing key takes the value shown here. Unknown keys are errors.
+# Override one on the command line with `--set section.key=value`.
+
+# Seed of every random choice (particle sampling, resampling): same seed, same result.
+seed: 1
+
+edges:                      # Sect. 1: gray-level edge image
+  blur_sigma: 1.4           # Gaussian smoothing before Canny (pixels, 0 = none)
+  canny_low: null           # Canny low threshold; null = derived from the image
+  canny_high: null          # Canny high threshold; null = derived from the image
+  edge_map_threshold: 0.12  # given edge maps (e.g. Berkeley *_edges.tif): keep strength >= this * 255
+
+segments:                   # Sect. 1: extended EM line fitting
+  min_length: 8.0           # drop segments shorter than this (pixels)
+  min_chain_pixels: 8       # ignore edge chains with fewer pixels
+  split_tolerance: 1.5      # split-and-merge initialisation: max pixel-to-chord distance (pixels)
+  em_iterations: 8          # E-step + M-step rounds per chain
+  em_sigma: 1.0             # E-step: std. dev. of a pixel's distance to its line (pixels)
+  merge_angle_deg: 6.0      # merge collinear neighbours closer in angle than this (degrees)
+
+model:                      # Sects. 1, 7: shape model
+  dce_vertices: 12          # discrete curve evolution stops at this many contour vertices
+  samples: 50               # N equidistant points per skeleton path (the paper: 50)
+
+centers:                    # Sect. 4: center points
+  epsilon: 4.0              # sample step along each segment (pixels)
+  t_e: 2.0                  # T_e: max gap between the two projections on the bisector (pixels)
+
+smoothness:                 # Sect. 5, eq. (13)
+  sigma1: 0.5               # sigma_1 of D_S, as a fraction of the disk radius
+  sigma2: 0.6               # sigma_2 of A_S (radians)
+  eta: 0.5                  # weight of distance vs angle (the paper: 0.5)
+
+filter:                     # Sects. 3, 6: Rao-Blackwellized SIR particle filter
+  particles: 100            # N particles per model path (the paper: 100)
+  k: 10                     # K candidates per particle and step (eqs. 6-9)
+  alpha: 0.05               # candidates need motion density above alpha * peak
+  resample_threshold: 0.5   # resample when N_eff < this * N (eq. 10)
+  motion_sigma_xy: 0.35     # motion model: position std. dev., fraction of the model radius
+  motion_sigma_r: 0.3       # motion model: radius std. dev., fraction of the model radius
+  sigma3: 0.3               # sigma_3 of eq. (14): radius fit, fraction of the model radius
+
+detection:                  # hypotheses, scoring and non-maximum suppression
+  scale_min: 0.1            # smallest object height searched, fraction of image height
+  scale_max: 1.0            # largest object height searched, fraction of image height
+  max_detections: 10        # kept per image and model, best first
+  nms_iou: 0.5              # weaker of two overlapping detections (IoU above this) dropped
+  min_score: 0.0            # detections below this score are not reported

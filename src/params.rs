@@ -1,0 +1,450 @@
+//! `Params`: every tunable of the method in one serde tree, loaded from `config/*.yaml`.
+//!
+//! Each section belongs to one stage of the pipeline and is passed down to it; no stage keeps
+//! magic numbers of its own. Defaults are the values documented in `config/default.yaml`.
+//! Unknown keys and out-of-range values are errors that name the key (`filter.particles`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The whole parameter tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Seed of every random choice (particle sampling, resampling); same seed, same result.
+    pub seed: u64,
+    pub edges: EdgeParams,
+    pub segments: SegmentParams,
+    pub model: ModelParams,
+    pub centers: CenterParams,
+    pub smoothness: SmoothnessParams,
+    pub filter: FilterParams,
+    pub detection: DetectionParams,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            seed: 1,
+            edges: EdgeParams::default(),
+            segments: SegmentParams::default(),
+            model: ModelParams::default(),
+            centers: CenterParams::default(),
+            smoothness: SmoothnessParams::default(),
+            filter: FilterParams::default(),
+            detection: DetectionParams::default(),
+        }
+    }
+}
+
+/// Sect. 1: the gray-level edge image (Canny, or a given edge-strength map).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EdgeParams {
+    /// Gaussian smoothing before Canny, in pixels (0 = none).
+    pub blur_sigma: f32,
+    /// Canny low threshold on gradient magnitude; `null` = derived from the image.
+    pub canny_low: Option<f32>,
+    /// Canny high threshold on gradient magnitude; `null` = derived from the image.
+    pub canny_high: Option<f32>,
+    /// A given edge-strength map (0..255) is thresholded at this fraction of 255.
+    pub edge_map_threshold: f32,
+}
+
+impl Default for EdgeParams {
+    fn default() -> Self {
+        EdgeParams {
+            blur_sigma: 1.4,
+            canny_low: None,
+            canny_high: None,
+            edge_map_threshold: 0.12,
+        }
+    }
+}
+
+/// Sect. 1: line segments fitted to edge pixels by extended EM (Latecki & Lakaemper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SegmentParams {
+    /// Segments shorter than this (pixels) are dropped.
+    pub min_length: f64,
+    /// Chains of fewer edge pixels than this are ignored.
+    pub min_chain_pixels: usize,
+    /// Split-and-merge initialisation: a chain is split where a pixel is farther than this
+    /// (pixels) from the chord.
+    pub split_tolerance: f64,
+    /// EM iterations (E-step + M-step) per chain.
+    pub em_iterations: usize,
+    /// Standard deviation (pixels) of a pixel's distance to its line in the E-step.
+    pub em_sigma: f64,
+    /// Neighbouring segments closer in angle than this (degrees) and collinear are merged.
+    pub merge_angle_deg: f64,
+}
+
+impl Default for SegmentParams {
+    fn default() -> Self {
+        SegmentParams {
+            min_length: 8.0,
+            min_chain_pixels: 8,
+            split_tolerance: 1.5,
+            em_iterations: 8,
+            em_sigma: 1.0,
+            merge_angle_deg: 6.0,
+        }
+    }
+}
+
+/// Sects. 1 and 7: the shape model (DCE-pruned skeleton, paths of N points with radii).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelParams {
+    /// DCE stops at this many contour vertices (Bai et al. 2007).
+    pub dce_vertices: usize,
+    /// N: equidistant sample points per skeleton path (the paper uses 50).
+    pub samples: usize,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            dce_vertices: 12,
+            samples: 50,
+        }
+    }
+}
+
+/// Sect. 4: geometric construction of center points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CenterParams {
+    /// epsilon: sample step (pixels) along each segment.
+    pub epsilon: f64,
+    /// T_e: largest gap e between the two projections on the bisector (pixels).
+    pub t_e: f64,
+}
+
+impl Default for CenterParams {
+    fn default() -> Self {
+        CenterParams {
+            epsilon: 4.0,
+            t_e: 2.0,
+        }
+    }
+}
+
+/// Sect. 5, eq. (13): contour smoothness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SmoothnessParams {
+    /// sigma_1: tolerance of the source-segment distance D_S, as a fraction of the radius.
+    pub sigma1: f64,
+    /// sigma_2: tolerance of the angular distance A_S (radians).
+    pub sigma2: f64,
+    /// eta: weight of the distance term against the angle term (the paper: 0.5).
+    pub eta: f64,
+}
+
+impl Default for SmoothnessParams {
+    fn default() -> Self {
+        SmoothnessParams {
+            sigma1: 0.5,
+            sigma2: 0.6,
+            eta: 0.5,
+        }
+    }
+}
+
+/// Sects. 3 and 6: the Rao-Blackwellized SIR particle filter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FilterParams {
+    /// N: particles per model path (the paper: 100).
+    pub particles: usize,
+    /// K: candidates per particle and step (eq. 6-9).
+    pub k: usize,
+    /// alpha: candidates must have motion density above this (relative to its peak).
+    pub alpha: f64,
+    /// Resample when N_eff < resample_threshold * N (eq. 10; the paper: 0.5).
+    pub resample_threshold: f64,
+    /// Motion model (Sect. 6): std. dev. of the position, as a fraction of the model radius.
+    pub motion_sigma_xy: f64,
+    /// Motion model: std. dev. of the radius, as a fraction of the model radius.
+    pub motion_sigma_r: f64,
+    /// sigma_3 (eq. 14): radius fit tolerance, as a fraction of the model radius.
+    pub sigma3: f64,
+}
+
+impl Default for FilterParams {
+    fn default() -> Self {
+        FilterParams {
+            particles: 100,
+            k: 10,
+            alpha: 0.05,
+            resample_threshold: 0.5,
+            motion_sigma_xy: 0.35,
+            motion_sigma_r: 0.3,
+            sigma3: 0.3,
+        }
+    }
+}
+
+/// Detection: starts, scale range, scoring and non-maximum suppression.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectionParams {
+    /// Smallest object height searched, as a fraction of the image height.
+    pub scale_min: f64,
+    /// Largest object height searched, as a fraction of the image height.
+    pub scale_max: f64,
+    /// Detections kept per image and model, best first.
+    pub max_detections: usize,
+    /// Two detections of one model overlapping by more than this IoU: the weaker is dropped.
+    pub nms_iou: f64,
+    /// Detections scoring below this are not reported.
+    pub min_score: f64,
+}
+
+impl Default for DetectionParams {
+    fn default() -> Self {
+        DetectionParams {
+            scale_min: 0.1,
+            scale_max: 1.0,
+            max_detections: 10,
+            nms_iou: 0.5,
+            min_score: 0.0,
+        }
+    }
+}
+
+/// Collects range checks; the first failure becomes an [`Error::Param`] naming the key.
+pub struct Checker {
+    errors: Vec<Error>,
+}
+
+impl Checker {
+    fn check(&mut self, key: &str, ok: bool, reason: impl FnOnce() -> String) {
+        if !ok {
+            self.errors.push(Error::param(key, reason()));
+        }
+    }
+
+    /// `value > 0` and finite.
+    pub fn positive(&mut self, key: &str, value: f64) {
+        self.check(key, value.is_finite() && value > 0.0, || {
+            format!("must be a positive number, got {value}")
+        });
+    }
+
+    /// `value >= 0` and finite.
+    pub fn non_negative(&mut self, key: &str, value: f64) {
+        self.check(key, value.is_finite() && value >= 0.0, || {
+            format!("must be zero or positive, got {value}")
+        });
+    }
+
+    /// `lo <= value <= hi`.
+    pub fn within(&mut self, key: &str, value: f64, lo: f64, hi: f64) {
+        self.check(key, value.is_finite() && (lo..=hi).contains(&value), || {
+            format!("must lie in [{lo}, {hi}], got {value}")
+        });
+    }
+
+    /// `value >= min` for counts.
+    pub fn at_least(&mut self, key: &str, value: usize, min: usize) {
+        self.check(key, value >= min, || {
+            format!("must be at least {min}, got {value}")
+        });
+    }
+
+    /// An arbitrary condition.
+    pub fn holds(&mut self, key: &str, ok: bool, reason: &str) {
+        self.check(key, ok, || reason.to_string());
+    }
+}
+
+impl Params {
+    /// Reads and validates a YAML file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_yaml(&text)
+    }
+
+    /// Parses and validates YAML text; missing keys take their defaults.
+    pub fn from_yaml(text: &str) -> Result<Self> {
+        let value: serde_norway::Value = if text.trim().is_empty() {
+            serde_norway::Value::Mapping(Default::default())
+        } else {
+            serde_norway::from_str(text).map_err(|e| Error::param("<root>", e.to_string()))?
+        };
+        Self::from_value(value)
+    }
+
+    /// Applies `key.path=value` overrides (the value is parsed as YAML) on top of YAML text.
+    pub fn from_yaml_with_overrides(text: &str, overrides: &[String]) -> Result<Self> {
+        let mut value: serde_norway::Value = if text.trim().is_empty() {
+            serde_norway::Value::Mapping(Default::default())
+        } else {
+            serde_norway::from_str(text).map_err(|e| Error::param("<root>", e.to_string()))?
+        };
+        for item in overrides {
+            let (key, raw) = item.split_once('=').ok_or_else(|| {
+                Error::param(item.as_str(), "an override is written key.path=value")
+            })?;
+            let parsed: serde_norway::Value = serde_norway::from_str(raw)
+                .map_err(|e| Error::param(key, format!("value `{raw}` is not YAML: {e}")))?;
+            set_path(&mut value, key, parsed)?;
+        }
+        Self::from_value(value)
+    }
+
+    fn from_value(value: serde_norway::Value) -> Result<Self> {
+        let params: Params = serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let key = if path == "." {
+                "<root>".to_string()
+            } else {
+                path
+            };
+            Error::param(key, e.into_inner().to_string())
+        })?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Checks every range; the error names the first offending key.
+    pub fn validate(&self) -> Result<()> {
+        let mut c = Checker { errors: Vec::new() };
+        let e = &self.edges;
+        c.non_negative("edges.blur_sigma", e.blur_sigma as f64);
+        if let Some(v) = e.canny_low {
+            c.non_negative("edges.canny_low", v as f64);
+        }
+        if let Some(v) = e.canny_high {
+            c.positive("edges.canny_high", v as f64);
+            if let Some(lo) = e.canny_low {
+                c.holds(
+                    "edges.canny_high",
+                    v >= lo,
+                    "must not be below edges.canny_low",
+                );
+            }
+        }
+        c.within(
+            "edges.edge_map_threshold",
+            e.edge_map_threshold as f64,
+            0.0,
+            1.0,
+        );
+        let s = &self.segments;
+        c.non_negative("segments.min_length", s.min_length);
+        c.at_least("segments.min_chain_pixels", s.min_chain_pixels, 2);
+        c.positive("segments.split_tolerance", s.split_tolerance);
+        c.positive("segments.em_sigma", s.em_sigma);
+        c.within("segments.merge_angle_deg", s.merge_angle_deg, 0.0, 90.0);
+        let m = &self.model;
+        c.at_least("model.dce_vertices", m.dce_vertices, 3);
+        c.at_least("model.samples", m.samples, 2);
+        let ce = &self.centers;
+        c.positive("centers.epsilon", ce.epsilon);
+        c.non_negative("centers.t_e", ce.t_e);
+        let sm = &self.smoothness;
+        c.positive("smoothness.sigma1", sm.sigma1);
+        c.positive("smoothness.sigma2", sm.sigma2);
+        c.within("smoothness.eta", sm.eta, 0.0, 1.0);
+        let f = &self.filter;
+        c.at_least("filter.particles", f.particles, 1);
+        c.at_least("filter.k", f.k, 1);
+        c.within("filter.alpha", f.alpha, 0.0, 1.0);
+        c.within("filter.resample_threshold", f.resample_threshold, 0.0, 1.0);
+        c.positive("filter.motion_sigma_xy", f.motion_sigma_xy);
+        c.positive("filter.motion_sigma_r", f.motion_sigma_r);
+        c.positive("filter.sigma3", f.sigma3);
+        let d = &self.detection;
+        c.positive("detection.scale_min", d.scale_min);
+        c.positive("detection.scale_max", d.scale_max);
+        c.holds(
+            "detection.scale_max",
+            d.scale_max >= d.scale_min,
+            "must not be below detection.scale_min",
+        );
+        c.at_least("detection.max_detections", d.max_detections, 1);
+        c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
+        match c.errors.into_iter().next() {
+            Some(err) => Err(err),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Sets `a.b.c` in a YAML mapping tree, creating intermediate mappings.
+fn set_path(root: &mut serde_norway::Value, key: &str, value: serde_norway::Value) -> Result<()> {
+    let mut node = root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let map = node
+            .as_mapping_mut()
+            .ok_or_else(|| Error::param(key, format!("`{part}` is not inside a section")))?;
+        let k = serde_norway::Value::String(part.to_string());
+        if i + 1 == parts.len() {
+            map.insert(k, value);
+            return Ok(());
+        }
+        node = map
+            .entry(k)
+            .or_insert_with(|| serde_norway::Value::Mapping(Default::default()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate() {
+        Params::default().validate().unwrap();
+    }
+
+    #[test]
+    fn shipped_default_yaml_equals_code_defaults() {
+        let text = include_str!("../config/default.yaml");
+        assert_eq!(Params::from_yaml(text).unwrap(), Params::default());
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let err = Params::from_yaml("filter:\n  partcles: 5\n").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("partcles"), "{msg}");
+        assert!(msg.contains("filter"), "{msg}");
+    }
+
+    #[test]
+    fn negative_sigma_is_named() {
+        let err = Params::from_yaml("smoothness:\n  sigma1: -1\n").unwrap_err();
+        assert!(err.to_string().contains("smoothness.sigma1"), "{err}");
+    }
+
+    #[test]
+    fn zero_particles_is_named() {
+        let err = Params::from_yaml("filter:\n  particles: 0\n").unwrap_err();
+        assert!(err.to_string().contains("filter.particles"), "{err}");
+    }
+
+    #[test]
+    fn wrong_type_is_named() {
+        let err = Params::from_yaml("filter:\n  particles: many\n").unwrap_err();
+        assert!(err.to_string().contains("filter.particles"), "{err}");
+    }
+
+    #[test]
+    fn overrides_apply_and_are_checked() {
+        let p = Params::from_yaml_with_overrides("", &["filter.particles=7".into()]).unwrap();
+        assert_eq!(p.filter.particles, 7);
+        let err = Params::from_yaml_with_overrides("", &["filter.k=0".into()]).unwrap_err();
+        assert!(err.to_string().contains("filter.k"), "{err}");
+        let err = Params::from_yaml_with_overrides("", &["nosuch.key=1".into()]).unwrap_err();
+        assert!(err.to_string().contains("nosuch"), "{err}");
+    }
+}
