@@ -45,6 +45,9 @@ pub trait Observer {
     fn segments(&mut self, _segments: &[Segment]) {}
     /// All center points `[x, y, r]` of the frame (Sect. 4).
     fn centers(&mut self, _centers: &[[f64; 3]]) {}
+    /// A model path as placed in the image for one start (seed hypothesis), before its
+    /// particle set is walked: points `[x, y, r]` in image pixels, in walking order.
+    fn placed_path(&mut self, _model: &str, _path: usize, _start: usize, _points: &[[f64; 3]]) {}
     /// One particle-filter step.
     fn step(&mut self, _step: &StepView<'_>) {}
     /// The frame's final detections.
