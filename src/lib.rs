@@ -6,6 +6,7 @@
 //! the ROS 2 node and the MCAP replay are thin shells around it.
 
 pub mod error;
+pub mod eval;
 pub mod grouping;
 pub mod model;
 pub mod params;

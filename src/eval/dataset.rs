@@ -1,0 +1,485 @@
+//! The ETHZ Shape Classes layout (Ferrari et al., ECCV 2006 / IJCV 2009): class folders of
+//! images, their Berkeley edge maps, ground-truth boxes and ground-truth outlines.
+//!
+//! Per image `<name>.jpg` of a class folder: `<name>_edges.tif`, `<name>_<class>.groundtruth`
+//! (one `x0 y0 x1 y1` box per line, possibly fractional) and outlines, either one
+//! `<name>[_suffix].mask.<i>.png` per instance (applelogos, bottles, giraffes) or one
+//! `<name>[_suffix]_<class>_outlines.pgm` with one gray level per instance (mugs, swans). The
+//! outlines are a few pixels thick; [`ImageEntry::load_outlines`] thins them to one pixel and
+//! matches them to the boxes by overlap, since their order is not the order of the boxes.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use image::GrayImage;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::eval::metrics::{Box4, iou};
+
+/// An outline instance is matched to a ground-truth box when the IoU of the outline's pixel
+/// bounding box with that box is at least this (boxes and outlines were drawn separately, so
+/// they do not coincide exactly).
+pub const OUTLINE_MATCH_MIN_IOU: f64 = 0.3;
+
+/// Gray levels of a `*_outlines.pgm` covering fewer pixels than this are stray marks, not an
+/// instance.
+pub const OUTLINE_MIN_PIXELS: usize = 20;
+
+/// The five ETHZ shape classes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Class {
+    Applelogos,
+    Bottles,
+    Giraffes,
+    Mugs,
+    Swans,
+}
+
+/// How a class stores its ground-truth outlines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum OutlineKind {
+    /// One `<image>.mask.<i>.png` per instance.
+    MaskPerInstance,
+    /// All instances in `<image>_<class>_outlines.pgm`, one gray level each.
+    GrayLevels,
+}
+
+impl Class {
+    /// All classes, in the dataset's order.
+    pub const ALL: [Class; 5] = [
+        Class::Applelogos,
+        Class::Bottles,
+        Class::Giraffes,
+        Class::Mugs,
+        Class::Swans,
+    ];
+
+    /// The class name used in file names (`applelogos`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Applelogos => "applelogos",
+            Class::Bottles => "bottles",
+            Class::Giraffes => "giraffes",
+            Class::Mugs => "mugs",
+            Class::Swans => "swans",
+        }
+    }
+
+    /// The class folder (`Applelogos`).
+    pub fn dir(self) -> &'static str {
+        match self {
+            Class::Applelogos => "Applelogos",
+            Class::Bottles => "Bottles",
+            Class::Giraffes => "Giraffes",
+            Class::Mugs => "Mugs",
+            Class::Swans => "Swans",
+        }
+    }
+
+    /// The hand drawing of the class, relative to the dataset root (`models/applelogo.tif`).
+    pub fn model_file(self) -> &'static str {
+        match self {
+            Class::Applelogos => "models/applelogo.tif",
+            Class::Bottles => "models/bottle.tif",
+            Class::Giraffes => "models/giraffe.tif",
+            Class::Mugs => "models/mug.tif",
+            Class::Swans => "models/swan.tif",
+        }
+    }
+
+    /// Parses a class by name, folder or model name, any case (`mugs`, `Mugs`, `mug`).
+    pub fn parse(text: &str) -> Result<Class> {
+        let t = text.trim().to_ascii_lowercase();
+        Class::ALL
+            .into_iter()
+            .find(|c| t == c.name() || t == c.name().trim_end_matches('s'))
+            .ok_or_else(|| {
+                Error::input(
+                    format!("class `{text}`"),
+                    "unknown (applelogos, bottles, giraffes, mugs, swans)",
+                )
+            })
+    }
+
+    fn outline_kind(self) -> OutlineKind {
+        match self {
+            Class::Mugs | Class::Swans => OutlineKind::GrayLevels,
+            _ => OutlineKind::MaskPerInstance,
+        }
+    }
+}
+
+/// One image of the dataset with its ground truth boxes and the files around it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageEntry {
+    pub class: Class,
+    /// File stem (`bigwindow`); unique within its class, not across classes.
+    pub name: String,
+    pub image_path: PathBuf,
+    pub edges_path: PathBuf,
+    pub groundtruth_path: PathBuf,
+    /// Size of the image (read from the JPEG header).
+    pub width: u32,
+    pub height: u32,
+    /// Ground-truth boxes of its class, in file order.
+    pub boxes: Vec<Box4>,
+    /// Outline files, sorted by name (none for `Giraffes/white`).
+    pub outline_files: Vec<PathBuf>,
+}
+
+/// A ground-truth outline instance, thinned to one pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outline {
+    /// The file it came from, and the gray level for `*_outlines.pgm`.
+    pub source: String,
+    /// Bounding box of the (unthinned) outline pixels, `[x0, y0, x1, y1]` inclusive.
+    pub bbox: Box4,
+    /// The thinned outline pixels.
+    pub pixels: Vec<[u32; 2]>,
+}
+
+/// An image's outlines matched to its ground-truth boxes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MatchedOutlines {
+    /// `per_box[i]` is the outline of `boxes[i]`, if one overlaps it.
+    pub per_box: Vec<Option<Outline>>,
+    /// Outlines overlapping no box (e.g. `Giraffes/tisa`'s unboxed giraffe).
+    pub unmatched: Vec<Outline>,
+}
+
+/// The dataset: every image of every class folder, sorted by class then name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    pub root: PathBuf,
+    pub images: Vec<ImageEntry>,
+}
+
+impl Dataset {
+    /// Reads the layout under `root`: lists the class folders, parses every `.groundtruth`,
+    /// reads each image's size, and assigns the outline files to their images. Errors name the
+    /// file at fault.
+    pub fn open(root: &Path) -> Result<Dataset> {
+        let mut images = Vec::new();
+        for class in Class::ALL {
+            images.extend(read_class(root, class)?);
+        }
+        Ok(Dataset {
+            root: root.to_path_buf(),
+            images,
+        })
+    }
+
+    /// Path of the class's hand drawing.
+    pub fn model_path(&self, class: Class) -> PathBuf {
+        self.root.join(class.model_file())
+    }
+
+    /// Number of ground-truth instances of `class` over the whole set.
+    pub fn instances(&self, class: Class) -> usize {
+        self.images
+            .iter()
+            .filter(|i| i.class == class)
+            .map(|i| i.boxes.len())
+            .sum()
+    }
+
+    /// Keeps only the first `n` images (by name) of each class, for quick tuning runs.
+    pub fn truncate_per_class(&mut self, n: usize) {
+        let mut seen = BTreeMap::new();
+        self.images.retain(|i| {
+            let k = seen.entry(i.class).or_insert(0usize);
+            *k += 1;
+            *k <= n
+        });
+    }
+}
+
+fn list_dir(dir: &Path) -> Result<Vec<String>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut names = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        if let Some(name) = entry.file_name().to_str() {
+            names.push(name.to_string());
+        }
+    }
+    names.sort();
+    Ok(names)
+}
+
+fn read_class(root: &Path, class: Class) -> Result<Vec<ImageEntry>> {
+    let dir = root.join(class.dir());
+    let files = list_dir(&dir)?;
+    let stems: Vec<&str> = files
+        .iter()
+        .filter_map(|f| f.strip_suffix(".jpg"))
+        .collect();
+    if stems.is_empty() {
+        return Err(Error::input(
+            dir.display().to_string(),
+            "holds no .jpg image",
+        ));
+    }
+    let mut outlines: BTreeMap<&str, Vec<PathBuf>> = BTreeMap::new();
+    let pgm_suffix = format!("_{}_outlines.pgm", class.name());
+    for f in &files {
+        let stem = match class.outline_kind() {
+            OutlineKind::MaskPerInstance => f.split_once(".mask.").map(|(s, _)| s),
+            OutlineKind::GrayLevels => f.strip_suffix(&pgm_suffix),
+        };
+        let Some(stem) = stem else { continue };
+        let owner = owner_of(stem, &stems).ok_or_else(|| {
+            Error::input(
+                dir.join(f).display().to_string(),
+                "outline file of no image",
+            )
+        })?;
+        outlines.entry(owner).or_default().push(dir.join(f));
+    }
+    let mut entries = Vec::with_capacity(stems.len());
+    for stem in &stems {
+        let image_path = dir.join(format!("{stem}.jpg"));
+        let edges_path = dir.join(format!("{stem}_edges.tif"));
+        let groundtruth_path = dir.join(format!("{stem}_{}.groundtruth", class.name()));
+        if !edges_path.is_file() {
+            return Err(Error::input(edges_path.display().to_string(), "missing"));
+        }
+        let (width, height) = image::image_dimensions(&image_path)
+            .map_err(|e| Error::image(image_path.display().to_string(), e))?;
+        let text = std::fs::read_to_string(&groundtruth_path)
+            .map_err(|e| Error::io(&groundtruth_path, e))?;
+        let boxes = parse_groundtruth(&text, &groundtruth_path.display().to_string())?;
+        entries.push(ImageEntry {
+            class,
+            name: stem.to_string(),
+            image_path,
+            edges_path,
+            groundtruth_path,
+            width,
+            height,
+            boxes,
+            outline_files: outlines.remove(stem).unwrap_or_default(),
+        });
+    }
+    Ok(entries)
+}
+
+/// The image an outline file stem belongs to: the stem itself, or the stem with trailing
+/// `_suffix` parts removed (`double_big` -> `double`), longest image name first.
+fn owner_of<'a>(stem: &str, images: &[&'a str]) -> Option<&'a str> {
+    let mut candidate = stem;
+    loop {
+        if let Some(found) = images.iter().find(|i| **i == candidate) {
+            return Some(found);
+        }
+        candidate = &candidate[..candidate.rfind('_')?];
+    }
+}
+
+/// Parses a `.groundtruth` file: one `x0 y0 x1 y1` box per non-empty line.
+pub fn parse_groundtruth(text: &str, what: &str) -> Result<Vec<Box4>> {
+    let mut boxes = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let bad = |reason: String| Error::input(format!("{what} line {}", n + 1), reason);
+        let values = line
+            .split_whitespace()
+            .map(|v| {
+                v.parse::<f64>()
+                    .map_err(|_| bad(format!("`{v}` is not a number")))
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        let [x0, y0, x1, y1] = values[..] else {
+            return Err(bad(format!("has {} numbers, expected 4", values.len())));
+        };
+        if !(x1 > x0 && y1 > y0) || values.iter().any(|v| !v.is_finite()) {
+            return Err(bad(format!(
+                "box {x0} {y0} {x1} {y1} is empty or not finite"
+            )));
+        }
+        boxes.push([x0, y0, x1, y1]);
+    }
+    Ok(boxes)
+}
+
+impl ImageEntry {
+    /// `Class/name`, unique over the dataset.
+    pub fn id(&self) -> String {
+        format!("{}/{}", self.class.dir(), self.name)
+    }
+
+    /// Loads the edge map (`*_edges.tif`, 8-bit gray).
+    pub fn load_edges(&self) -> Result<GrayImage> {
+        load_gray_sized(&self.edges_path, self.width, self.height)
+    }
+
+    /// Loads, thins and matches the outlines to the boxes.
+    pub fn load_outlines(&self) -> Result<MatchedOutlines> {
+        let mut instances = Vec::new();
+        for path in &self.outline_files {
+            let gray = load_gray_sized(path, self.width, self.height)?;
+            let what = path.display().to_string();
+            match self.class.outline_kind() {
+                OutlineKind::MaskPerInstance => {
+                    let background = most_common_level(&gray);
+                    instances.extend(instance(&gray, |v| v != background, what));
+                }
+                OutlineKind::GrayLevels => {
+                    let background = most_common_level(&gray);
+                    let mut counts = [0usize; 256];
+                    gray.pixels().for_each(|p| counts[p[0] as usize] += 1);
+                    for level in 0..=255u8 {
+                        if level != background && counts[level as usize] >= OUTLINE_MIN_PIXELS {
+                            let source = format!("{what} (gray {level})");
+                            instances.extend(instance(&gray, |v| v == level, source));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(match_outlines(&self.boxes, instances))
+    }
+}
+
+fn load_gray_sized(path: &Path, width: u32, height: u32) -> Result<GrayImage> {
+    let gray = image::open(path)
+        .map_err(|e| Error::image(path.display().to_string(), e))?
+        .into_luma8();
+    if gray.dimensions() != (width, height) {
+        return Err(Error::image(
+            path.display().to_string(),
+            format!(
+                "is {}x{} but its image is {width}x{height}",
+                gray.width(),
+                gray.height()
+            ),
+        ));
+    }
+    Ok(gray)
+}
+
+/// The gray level covering most pixels (the outline files' background is not always 0).
+fn most_common_level(gray: &GrayImage) -> u8 {
+    let mut counts = [0usize; 256];
+    gray.pixels().for_each(|p| counts[p[0] as usize] += 1);
+    (0..=255u8).max_by_key(|&v| counts[v as usize]).unwrap_or(0)
+}
+
+/// The pixels of `gray` selected by `is_on`, thinned; `None` if there are none.
+fn instance(gray: &GrayImage, is_on: impl Fn(u8) -> bool, source: String) -> Option<Outline> {
+    let mask = GrayImage::from_fn(gray.width(), gray.height(), |x, y| {
+        image::Luma([u8::from(is_on(gray.get_pixel(x, y)[0]))])
+    });
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for (x, y, p) in mask.enumerate_pixels() {
+        if p[0] != 0 {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+    }
+    if x0 > x1 {
+        return None;
+    }
+    let pixels = crate::eval::thin::thin(&mask);
+    Some(Outline {
+        source,
+        bbox: [x0 as f64, y0 as f64, x1 as f64, y1 as f64],
+        pixels,
+    })
+}
+
+/// Matches outline instances to boxes greedily by decreasing IoU of their bounding boxes.
+fn match_outlines(boxes: &[Box4], outlines: Vec<Outline>) -> MatchedOutlines {
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (b, gt) in boxes.iter().enumerate() {
+        for (o, outline) in outlines.iter().enumerate() {
+            let overlap = iou(gt, &outline.bbox);
+            if overlap >= OUTLINE_MATCH_MIN_IOU {
+                pairs.push((overlap, b, o));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut box_of = vec![None; outlines.len()];
+    let mut taken = vec![false; boxes.len()];
+    for (_, b, o) in pairs {
+        if !taken[b] && box_of[o].is_none() {
+            taken[b] = true;
+            box_of[o] = Some(b);
+        }
+    }
+    let mut result = MatchedOutlines {
+        per_box: vec![None; boxes.len()],
+        unmatched: Vec::new(),
+    };
+    for (outline, b) in outlines.into_iter().zip(box_of) {
+        match b {
+            Some(b) => result.per_box[b] = Some(outline),
+            None => result.unmatched.push(outline),
+        }
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn groundtruth_parses_fractional_and_rejects_bad_lines() {
+        let boxes = parse_groundtruth("375.8 243.9 530.5 355.9 \n\n1 2 3 4\n", "t").unwrap();
+        assert_eq!(
+            boxes,
+            vec![[375.8, 243.9, 530.5, 355.9], [1.0, 2.0, 3.0, 4.0]]
+        );
+        let err = parse_groundtruth("1 2 3\n", "f.groundtruth").unwrap_err();
+        assert!(err.to_string().contains("f.groundtruth line 1"), "{err}");
+        assert!(parse_groundtruth("1 2 x 4", "t").is_err());
+        assert!(parse_groundtruth("5 5 1 1", "t").is_err());
+    }
+
+    #[test]
+    fn outline_files_find_their_image_through_suffixes() {
+        let images = ["double", "stripes_small", "a"];
+        assert_eq!(owner_of("double_big", &images), Some("double"));
+        assert_eq!(owner_of("stripes_small", &images), Some("stripes_small"));
+        assert_eq!(
+            owner_of("stripes_small_half", &images),
+            Some("stripes_small")
+        );
+        assert_eq!(owner_of("other_half", &images), None);
+    }
+
+    #[test]
+    fn class_names_parse() {
+        assert_eq!(Class::parse("Mug").unwrap(), Class::Mugs);
+        assert_eq!(Class::parse("applelogos").unwrap(), Class::Applelogos);
+        assert!(Class::parse("cats").is_err());
+    }
+
+    fn outline_at(bbox: Box4) -> Outline {
+        Outline {
+            source: "t".into(),
+            bbox,
+            pixels: vec![],
+        }
+    }
+
+    #[test]
+    fn outlines_match_boxes_by_overlap_not_order() {
+        let boxes = [[0.0, 0.0, 10.0, 10.0], [50.0, 50.0, 70.0, 80.0]];
+        let outlines = vec![
+            outline_at([51.0, 49.0, 69.0, 81.0]),
+            outline_at([200.0, 200.0, 220.0, 220.0]),
+            outline_at([1.0, 0.0, 10.0, 9.0]),
+        ];
+        let m = match_outlines(&boxes, outlines);
+        assert_eq!(m.per_box[0].as_ref().unwrap().bbox[0], 1.0);
+        assert_eq!(m.per_box[1].as_ref().unwrap().bbox[0], 51.0);
+        assert_eq!(m.unmatched.len(), 1);
+        assert_eq!(m.unmatched[0].bbox[0], 200.0);
+    }
+}

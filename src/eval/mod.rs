@@ -1,0 +1,121 @@
+//! Evaluation on ETHZ Shape Classes with one hand-drawn model per class (the protocol of
+//! Ferrari et al., ECCV 2006 / IJCV 2009, which the paper's follow-up, Lu et al. ICCV 2009,
+//! also uses): every class's model is run on every image of the set, the other classes'
+//! images being negatives; detections are matched to ground truth by PASCAL IoU >= 0.5 (and
+//! 0.2); the detection rate is read at 0.3 and 0.4 false positives per image; grouped
+//! contours of correct detections are scored against the ground-truth outlines.
+//!
+//! ACCURACY FLOOR: `tests/ethz_floor.json` (`{"mean_dr_at_0_4_fppi": X}`). `.ci/test` runs
+//! `contour_grouping eval --dataset $CG_ETHZ --jobs 2 --min-mean-dr X` in release and fails
+//! when the mean detection rate at 0.4 FPPI (IoU 0.5) over the five classes falls below X.
+//! Raise X as the engine improves (to a value it reaches with a little margin).
+
+pub mod dataset;
+pub mod metrics;
+pub mod report;
+mod thin;
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::error::{Error, Result};
+use crate::grouping::{Detection, FrameInput, NoObserver, Pipeline};
+use crate::model::ShapeModel;
+use crate::params::Params;
+
+pub use dataset::{Class, Dataset, ImageEntry};
+pub use report::{ClassReport, EvalReport};
+
+/// One class's model, ready to run.
+#[derive(Debug, Clone)]
+pub struct ClassModel {
+    pub class: Class,
+    pub model: ShapeModel,
+}
+
+/// The detections of one model on one image, and how long the pipeline took.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairResult {
+    /// Index into `Dataset::images`.
+    pub image: usize,
+    /// The class whose model ran.
+    pub class: Class,
+    pub detections: Vec<Detection>,
+    /// Wall time of `Pipeline::run` (milliseconds).
+    pub ms: f64,
+}
+
+/// Runs every model on every image with `jobs` worker threads.
+///
+/// Work is handed out image by image (the edge map is read once and all models run on it);
+/// results are stored by image index, so they do not depend on `jobs` or on scheduling.
+/// `progress(done, total)` is called after each image. The first error (in image order)
+/// is returned.
+pub fn run_all(
+    dataset: &Dataset,
+    models: &[ClassModel],
+    params: &Params,
+    jobs: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<PairResult>> {
+    let pipelines = models
+        .iter()
+        .map(|m| Pipeline::new(params.clone(), vec![m.model.clone()]))
+        .collect::<Result<Vec<_>>>()?;
+    let total = dataset.images.len();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<Result<Vec<PairResult>>>>> =
+        Mutex::new((0..total).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= total {
+                        break;
+                    }
+                    let result = run_image(dataset, i, models, &pipelines);
+                    slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+            });
+        }
+    });
+    let slots = slots.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut pairs = Vec::with_capacity(total * models.len());
+    for (i, slot) in slots.into_iter().enumerate() {
+        let result = slot.ok_or_else(|| {
+            Error::input(
+                dataset.images[i].id(),
+                "was not processed (a worker panicked)",
+            )
+        })?;
+        pairs.extend(result?);
+    }
+    Ok(pairs)
+}
+
+fn run_image(
+    dataset: &Dataset,
+    index: usize,
+    models: &[ClassModel],
+    pipelines: &[Pipeline],
+) -> Result<Vec<PairResult>> {
+    let entry = &dataset.images[index];
+    let edges = entry.load_edges()?;
+    models
+        .iter()
+        .zip(pipelines)
+        .map(|(m, pipeline)| {
+            let start = std::time::Instant::now();
+            let result = pipeline.run(FrameInput::EdgeMap(&edges), &mut NoObserver)?;
+            Ok(PairResult {
+                image: index,
+                class: m.class,
+                detections: result.detections,
+                ms: start.elapsed().as_secs_f64() * 1e3,
+            })
+        })
+        .collect()
+}

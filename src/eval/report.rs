@@ -1,0 +1,287 @@
+//! Scoring the runs of [`super::run_all`]: per-class detection metrics (PASCAL matching over
+//! the whole set), boundary precision/recall of the correct detections, timing, the JSON
+//! results and the table printed by `contour_grouping eval`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::PairResult;
+use super::dataset::{Class, Dataset, MatchedOutlines};
+use super::metrics::{
+    BoundaryScore, Box4, FPPI_POINTS, IOU_LOOSE, IOU_PASCAL, Scored, boundary_score,
+    boundary_tolerance, iou, match_detections, median_p95, rasterise,
+};
+use crate::error::Result;
+
+/// Published detection rates at 0.3 / 0.4 FPPI with the hand-drawn models, read from the
+/// dataset's `plots/hand-drawings` (Ferrari, Jurie, Schmid, IJCV 2009, fig. 17; all 255
+/// images): (class, Ferrari IJCV09, chamfer matching; `None` where the curve is unreliable).
+#[allow(clippy::approx_constant)] // 0.318 is a detection rate, not 1/pi
+pub const BASELINES: [(Class, [f64; 2], Option<[f64; 2]>); 5] = [
+    (Class::Applelogos, [0.841, 0.864], Some([0.136, 0.227])),
+    (Class::Bottles, [0.909, 0.927], Some([0.273, 0.491])),
+    (Class::Giraffes, [0.659, 0.703], None),
+    (Class::Mugs, [0.803, 0.833], Some([0.242, 0.318])),
+    (Class::Swans, [0.909, 0.939], Some([0.424, 0.485])),
+];
+
+/// One detection as written to the results file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DetectionRecord {
+    /// `Class/name` of the image.
+    pub image: String,
+    /// The class whose model produced it.
+    pub model: Class,
+    pub score: f64,
+    pub bbox: Box4,
+    /// Highest IoU with a ground-truth box of the model's class in this image.
+    pub best_iou: f64,
+    /// Ground-truth box (index in the image's `.groundtruth`) matched at IoU 0.5 / 0.2.
+    pub matched_iou50: Option<usize>,
+    pub matched_iou20: Option<usize>,
+    /// Boundary precision/recall, for correct (IoU 0.5) detections with an outline.
+    pub boundary: Option<BoundaryScore>,
+    /// The grouped segments `[x1, y1, x2, y2]`, in contour order.
+    pub segments: Vec<[f64; 4]>,
+}
+
+/// The metrics of one class's model over the set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClassReport {
+    pub class: Class,
+    /// Ground-truth instances of the class in the set.
+    pub instances: usize,
+    pub detections: usize,
+    /// Correct detections at IoU 0.5 at the lowest threshold (all detections kept).
+    pub true_positives: usize,
+    pub dr_at_0_3_fppi: f64,
+    pub dr_at_0_4_fppi: f64,
+    /// Detection rate at 0.4 FPPI with the 20% (IoU 0.2) criterion.
+    pub dr_at_0_4_fppi_iou20: f64,
+    /// Average precision, IoU 0.5.
+    pub ap: f64,
+    /// Mean boundary precision/recall over the correct detections that have an outline.
+    pub boundary_precision: Option<f64>,
+    pub boundary_recall: Option<f64>,
+    pub boundary_scored: usize,
+    /// Pipeline time per image-model pair (ms).
+    pub ms_median: f64,
+    pub ms_p95: f64,
+}
+
+/// Means over the evaluated classes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeanRow {
+    pub dr_at_0_3_fppi: f64,
+    pub dr_at_0_4_fppi: f64,
+    pub dr_at_0_4_fppi_iou20: f64,
+    pub ap: f64,
+    pub boundary_precision: Option<f64>,
+    pub boundary_recall: Option<f64>,
+}
+
+/// The whole evaluation, as written to `--out`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvalReport {
+    pub dataset: String,
+    /// Images in the set (the FPPI denominator).
+    pub images: usize,
+    pub pairs: usize,
+    pub ms_per_pair_median: f64,
+    pub ms_per_pair_p95: f64,
+    pub classes: Vec<ClassReport>,
+    pub mean: MeanRow,
+    pub detections: Vec<DetectionRecord>,
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let v: Vec<f64> = values.collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// Scores `pairs` (from [`super::run_all`]) for `classes`. Outlines are read only for images
+/// with a correct detection.
+pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> Result<EvalReport> {
+    let mut outlines: BTreeMap<usize, MatchedOutlines> = BTreeMap::new();
+    let mut reports = Vec::new();
+    let mut records = Vec::new();
+    for &class in classes {
+        let (report, class_records) = evaluate_class(dataset, pairs, class, &mut outlines)?;
+        reports.push(report);
+        records.extend(class_records);
+    }
+    let ms: Vec<f64> = pairs.iter().map(|p| p.ms).collect();
+    let (ms_per_pair_median, ms_per_pair_p95) = median_p95(&ms);
+    let m = |f: fn(&ClassReport) -> f64| mean(reports.iter().map(f)).unwrap_or(0.0);
+    let mean_row = MeanRow {
+        dr_at_0_3_fppi: m(|r| r.dr_at_0_3_fppi),
+        dr_at_0_4_fppi: m(|r| r.dr_at_0_4_fppi),
+        dr_at_0_4_fppi_iou20: m(|r| r.dr_at_0_4_fppi_iou20),
+        ap: m(|r| r.ap),
+        boundary_precision: mean(reports.iter().filter_map(|r| r.boundary_precision)),
+        boundary_recall: mean(reports.iter().filter_map(|r| r.boundary_recall)),
+    };
+    Ok(EvalReport {
+        dataset: dataset.root.display().to_string(),
+        images: dataset.images.len(),
+        pairs: pairs.len(),
+        ms_per_pair_median,
+        ms_per_pair_p95,
+        classes: reports,
+        mean: mean_row,
+        detections: records,
+    })
+}
+
+fn evaluate_class(
+    dataset: &Dataset,
+    pairs: &[PairResult],
+    class: Class,
+    outlines: &mut BTreeMap<usize, MatchedOutlines>,
+) -> Result<(ClassReport, Vec<DetectionRecord>)> {
+    let images = dataset.images.len();
+    let truth: Vec<Vec<Box4>> = dataset
+        .images
+        .iter()
+        .map(|e| {
+            if e.class == class {
+                e.boxes.clone()
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let mine: Vec<&PairResult> = pairs.iter().filter(|p| p.class == class).collect();
+    let found: Vec<(usize, &crate::grouping::Detection)> = mine
+        .iter()
+        .flat_map(|p| p.detections.iter().map(move |d| (p.image, d)))
+        .collect();
+    let scored: Vec<Scored> = found
+        .iter()
+        .map(|(image, d)| Scored {
+            image: *image,
+            score: d.score,
+            bbox: d.bbox,
+        })
+        .collect();
+    let strict = match_detections(&scored, &truth, IOU_PASCAL);
+    let loose = match_detections(&scored, &truth, IOU_LOOSE);
+    let mut records = Vec::with_capacity(found.len());
+    for (k, (image, d)) in found.iter().enumerate() {
+        let gt = &truth[*image];
+        let boundary = match strict.matched[k] {
+            Some(g) => {
+                if !outlines.contains_key(image) {
+                    outlines.insert(*image, dataset.images[*image].load_outlines()?);
+                }
+                outlines[image].per_box[g].as_ref().map(|o| {
+                    let outline: Vec<[i64; 2]> = o
+                        .pixels
+                        .iter()
+                        .map(|p| [p[0] as i64, p[1] as i64])
+                        .collect();
+                    let contour = rasterise(&d.segments);
+                    boundary_score(&contour, &outline, boundary_tolerance(&gt[g]))
+                })
+            }
+            None => None,
+        };
+        records.push(DetectionRecord {
+            image: dataset.images[*image].id(),
+            model: class,
+            score: d.score,
+            bbox: d.bbox,
+            best_iou: gt.iter().map(|b| iou(&d.bbox, b)).fold(0.0, f64::max),
+            matched_iou50: strict.matched[k],
+            matched_iou20: loose.matched[k],
+            boundary,
+            segments: d.segments.iter().map(|s| s.to_array()).collect(),
+        });
+    }
+    let ms: Vec<f64> = mine.iter().map(|p| p.ms).collect();
+    let (ms_median, ms_p95) = median_p95(&ms);
+    let scores: Vec<BoundaryScore> = records.iter().filter_map(|r| r.boundary).collect();
+    let report = ClassReport {
+        class,
+        instances: strict.positives,
+        detections: found.len(),
+        true_positives: strict.matched.iter().filter(|m| m.is_some()).count(),
+        dr_at_0_3_fppi: strict.detection_rate_at(FPPI_POINTS[0], images),
+        dr_at_0_4_fppi: strict.detection_rate_at(FPPI_POINTS[1], images),
+        dr_at_0_4_fppi_iou20: loose.detection_rate_at(FPPI_POINTS[1], images),
+        ap: strict.average_precision(),
+        boundary_precision: mean(scores.iter().map(|s| s.precision)),
+        boundary_recall: mean(scores.iter().map(|s| s.recall)),
+        boundary_scored: scores.len(),
+        ms_median,
+        ms_p95,
+    };
+    Ok((report, records))
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |v| format!("{v:.3}"))
+}
+
+impl EvalReport {
+    /// The results table (Markdown), with the published baselines beside each class.
+    pub fn table(&self) -> String {
+        let mut t = String::new();
+        t.push_str(
+            "| class | DR@0.3 | DR@0.4 (IoU .5) | DR@0.4 (IoU .2) | AP | boundary P | boundary R \
+             | ms/pair (median / p95) | Ferrari IJCV09 @0.3 / @0.4 | chamfer @0.3 / @0.4 |\n",
+        );
+        t.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+        let baseline = |c: Class| BASELINES.iter().find(|b| b.0 == c);
+        let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |[a, b]| format!("{a:.3} / {b:.3}"));
+        for r in &self.classes {
+            let b = baseline(r.class);
+            let _ = writeln!(
+                t,
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {} | {} |",
+                r.class.name(),
+                r.dr_at_0_3_fppi,
+                r.dr_at_0_4_fppi,
+                r.dr_at_0_4_fppi_iou20,
+                r.ap,
+                opt(r.boundary_precision),
+                opt(r.boundary_recall),
+                r.ms_median,
+                r.ms_p95,
+                pair(b.map(|b| b.1)),
+                pair(b.and_then(|b| b.2)),
+            );
+        }
+        let ferrari_mean = mean(
+            self.classes
+                .iter()
+                .filter_map(|r| baseline(r.class).map(|b| b.1[1])),
+        );
+        let m = &self.mean;
+        let _ = writeln!(
+            t,
+            "| mean | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | - / {} | |",
+            m.dr_at_0_3_fppi,
+            m.dr_at_0_4_fppi,
+            m.dr_at_0_4_fppi_iou20,
+            m.ap,
+            opt(m.boundary_precision),
+            opt(m.boundary_recall),
+            self.ms_per_pair_median,
+            self.ms_per_pair_p95,
+            opt(ferrari_mean),
+        );
+        let _ = writeln!(
+            t,
+            "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
+             Baselines: published, on all 255 images (this set may be a subset).",
+            self.images,
+            self.pairs,
+            self.detections.len(),
+            self.images
+        );
+        t
+    }
+}
