@@ -12,6 +12,8 @@ pub mod model;
 pub mod params;
 pub mod segments;
 pub mod synth;
+#[cfg(feature = "viz")]
+pub mod viz;
 
 pub use error::{Error, Result};
 pub use grouping::{Detection, FrameInput, FrameResult, Pipeline};

@@ -1,6 +1,8 @@
 //! The command line: one file per subcommand, all driving the same library core.
 
 mod common;
+#[allow(dead_code)] // until detect, replay and node flatten RerunArgs
+mod rerun;
 mod synth;
 
 use clap::{Parser, Subcommand};

@@ -37,6 +37,9 @@ pub struct StepView<'a> {
 
 /// Hooks into the pipeline; every method has an empty default.
 pub trait Observer {
+    /// The shell's time of the next frame (e.g. the image header stamp, ns since the Unix
+    /// epoch); called before [`Pipeline::run`](super::Pipeline::run), never by the pipeline.
+    fn set_stamp(&mut self, _nanos_since_epoch: i64) {}
     /// A new frame begins; `image` is the gray input if there is one.
     fn frame(&mut self, _width: u32, _height: u32, _image: Option<&GrayImage>) {}
     /// The binary edge map the segments were fitted to.
