@@ -26,6 +26,10 @@ model:                      # Sects. 1, 7: shape model
 centers:                    # Sect. 4: center points
   epsilon: 4.0              # sample step along each segment (pixels)
   t_e: 2.0                  # T_e: max gap between the two projections on the bisector (pixels)
+  max_wedge_deg: 100.0      # segment pairs opening wider than this (degrees) do not face each other
+  parallel_sin: 0.001       # |sin| of the angle below this: treated as parallel
+  min_radius: 3.0           # smallest disk radius of a center point (pixels)
+  index_cell: 16.0          # cell size of the grid index over center points (pixels)
 
 smoothness:                 # Sect. 5, eq. (13)
   sigma1: 0.5               # sigma_1 of D_S, as a fraction of the disk radius
@@ -37,9 +41,11 @@ filter:                     # Sects. 3, 6: Rao-Blackwellized SIR particle filter
   k: 10                     # K candidates per particle and step (eqs. 6-9)
   alpha: 0.05               # candidates need motion density above alpha * peak
   resample_threshold: 0.5   # resample when N_eff < this * N (eq. 10)
-  motion_sigma_xy: 0.35     # motion model: position std. dev., fraction of the model radius
-  motion_sigma_r: 0.3       # motion model: radius std. dev., fraction of the model radius
-  sigma3: 0.3               # sigma_3 of eq. (14): radius fit, fraction of the model radius
+  motion_sigma_xy: 0.35     # motion model: position std. dev., fraction of the path's mean radius
+  motion_sigma_r: 0.3       # motion model: radius std. dev., fraction of the path's mean radius
+  sigma3: 0.3               # sigma_3 of eq. (14): radius fit, fraction of the path's mean radius
+  miss_likelihood: 0.05     # likelihood of a step with no center point (a gap in the contour)
+  max_rotation_deg: 30.0    # largest rotation of the object against the model (degrees)
 
 detection:                  # hypotheses, scoring and non-maximum suppression
   scale_min: 0.1            # smallest object height searched, fraction of image height
@@ -47,3 +53,10 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   max_detections: 10        # kept per image and model, best first
   nms_iou: 0.5              # weaker of two overlapping detections (IoU above this) dropped
   min_score: 0.0            # detections below this score are not reported
+  starts: 24                # starts (seed hypotheses) per model and image
+  verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal
+  orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)
+  verify_weight: 0.7        # final score = this * verification + (1 - this) * walk likelihood
+  outline_points: 200       # the model outline is resampled to this many points for verification
+  refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
+  bbox_from_contour: true   # box of the grouped contour (true) or of the placed model outline

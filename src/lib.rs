@@ -5,12 +5,15 @@
 //! The core ([`grouping::Pipeline`] and the stage modules) is pure and synchronous; the CLI,
 //! the ROS 2 node and the MCAP replay are thin shells around it.
 
+pub mod centers;
 pub mod error;
 pub mod eval;
+pub mod filter;
 pub mod grouping;
 pub mod model;
 pub mod params;
 pub mod segments;
+pub mod smoothness;
 pub mod synth;
 #[cfg(feature = "viz")]
 pub mod viz;

@@ -122,6 +122,15 @@ pub struct CenterParams {
     pub epsilon: f64,
     /// T_e: largest gap e between the two projections on the bisector (pixels).
     pub t_e: f64,
+    /// Largest opening (degrees) of the wedge between two segments that still face each
+    /// other; wider wedges are corners of one contour, not two symmetric sides.
+    pub max_wedge_deg: f64,
+    /// Segments with |sin| of their angle below this are treated as parallel.
+    pub parallel_sin: f64,
+    /// Smallest disk radius (pixels) a center point may have.
+    pub min_radius: f64,
+    /// Cell size (pixels) of the grid index over center points.
+    pub index_cell: f64,
 }
 
 impl Default for CenterParams {
@@ -129,6 +138,10 @@ impl Default for CenterParams {
         CenterParams {
             epsilon: 4.0,
             t_e: 2.0,
+            max_wedge_deg: 100.0,
+            parallel_sin: 1e-3,
+            min_radius: 3.0,
+            index_cell: 16.0,
         }
     }
 }
@@ -167,12 +180,18 @@ pub struct FilterParams {
     pub alpha: f64,
     /// Resample when N_eff < resample_threshold * N (eq. 10; the paper: 0.5).
     pub resample_threshold: f64,
-    /// Motion model (Sect. 6): std. dev. of the position, as a fraction of the model radius.
+    /// Motion model (Sect. 6): std. dev. of the position, as a fraction of the path's mean
+    /// radius (scaled to the particle's scale).
     pub motion_sigma_xy: f64,
-    /// Motion model: std. dev. of the radius, as a fraction of the model radius.
+    /// Motion model: std. dev. of the radius, as a fraction of the path's mean radius.
     pub motion_sigma_r: f64,
-    /// sigma_3 (eq. 14): radius fit tolerance, as a fraction of the model radius.
+    /// sigma_3 (eq. 14): radius fit tolerance, as a fraction of the path's mean radius.
     pub sigma3: f64,
+    /// Likelihood of a step with no center point (a gap in the contour): the particle moves
+    /// to the predicted point and keeps walking.
+    pub miss_likelihood: f64,
+    /// Largest rotation (degrees) of the object against the model that a walk accepts.
+    pub max_rotation_deg: f64,
 }
 
 impl Default for FilterParams {
@@ -185,6 +204,8 @@ impl Default for FilterParams {
             motion_sigma_xy: 0.35,
             motion_sigma_r: 0.3,
             sigma3: 0.3,
+            miss_likelihood: 0.05,
+            max_rotation_deg: 30.0,
         }
     }
 }
@@ -203,6 +224,21 @@ pub struct DetectionParams {
     pub nms_iou: f64,
     /// Detections scoring below this are not reported.
     pub min_score: f64,
+    /// Starts (seed hypotheses) per model and image.
+    pub starts: usize,
+    /// Verification: an outline point is supported by an edge within this fraction of the
+    /// placed outline's box diagonal.
+    pub verify_tolerance: f64,
+    /// Verification: largest orientation difference (degrees) between outline and edge.
+    pub orientation_tolerance_deg: f64,
+    /// Weight of the verification score against the walk's likelihood in the final score.
+    pub verify_weight: f64,
+    /// Points the model outline is resampled to for verification.
+    pub outline_points: usize,
+    /// Halvings of the step of the local search that refines a placement (0 = none).
+    pub refine_rounds: usize,
+    /// The box is that of the grouped contour (`true`) or of the placed model outline.
+    pub bbox_from_contour: bool,
 }
 
 impl Default for DetectionParams {
@@ -213,6 +249,13 @@ impl Default for DetectionParams {
             max_detections: 10,
             nms_iou: 0.5,
             min_score: 0.0,
+            starts: 24,
+            verify_tolerance: 0.03,
+            orientation_tolerance_deg: 30.0,
+            verify_weight: 0.7,
+            outline_points: 200,
+            refine_rounds: 3,
+            bbox_from_contour: true,
         }
     }
 }
@@ -348,6 +391,10 @@ impl Params {
         let ce = &self.centers;
         c.positive("centers.epsilon", ce.epsilon);
         c.non_negative("centers.t_e", ce.t_e);
+        c.within("centers.max_wedge_deg", ce.max_wedge_deg, 0.0, 180.0);
+        c.within("centers.parallel_sin", ce.parallel_sin, 0.0, 1.0);
+        c.non_negative("centers.min_radius", ce.min_radius);
+        c.positive("centers.index_cell", ce.index_cell);
         let sm = &self.smoothness;
         c.positive("smoothness.sigma1", sm.sigma1);
         c.positive("smoothness.sigma2", sm.sigma2);
@@ -360,6 +407,8 @@ impl Params {
         c.positive("filter.motion_sigma_xy", f.motion_sigma_xy);
         c.positive("filter.motion_sigma_r", f.motion_sigma_r);
         c.positive("filter.sigma3", f.sigma3);
+        c.within("filter.miss_likelihood", f.miss_likelihood, 0.0, 1.0);
+        c.within("filter.max_rotation_deg", f.max_rotation_deg, 0.0, 180.0);
         let d = &self.detection;
         c.positive("detection.scale_min", d.scale_min);
         c.positive("detection.scale_max", d.scale_max);
@@ -370,6 +419,16 @@ impl Params {
         );
         c.at_least("detection.max_detections", d.max_detections, 1);
         c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
+        c.at_least("detection.starts", d.starts, 1);
+        c.positive("detection.verify_tolerance", d.verify_tolerance);
+        c.within(
+            "detection.orientation_tolerance_deg",
+            d.orientation_tolerance_deg,
+            0.0,
+            90.0,
+        );
+        c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
+        c.at_least("detection.outline_points", d.outline_points, 8);
         match c.errors.into_iter().next() {
             Some(err) => Err(err),
             None => Ok(()),

@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand, all driving the same library core.
 
 mod common;
+mod detect;
 #[allow(dead_code)] // until detect, replay and node flatten RerunArgs
 mod rerun;
 mod synth;
@@ -26,6 +27,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Find models' contours in an image or edge map (the whole method) and print detections.
+    Detect(detect::DetectArgs),
     /// Draw synthetic scenes (the project's own silhouettes in clutter) with their truth.
     Synth(synth::SynthArgs),
 }
@@ -40,6 +43,7 @@ pub fn main() -> std::process::ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let result = match cli.command {
+        Command::Detect(args) => detect::run(args),
         Command::Synth(args) => synth::run(args),
     };
     match result {

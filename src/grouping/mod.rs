@@ -4,17 +4,23 @@
 //! [`Pipeline`] is the pure, synchronous core that the CLI, the live node and the MCAP
 //! replay all drive the same way: no I/O, no ROS, no network.
 
+pub mod contour;
+pub mod detect;
 pub mod observer;
+pub mod verify;
 
 use image::GrayImage;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 pub use observer::{NoObserver, Observer, ParticleView, StepView};
 
+use crate::centers::{self, CenterIndex, RadiusRange};
 use crate::error::{Error, Result};
-use crate::model::ShapeModel;
+use crate::model::{MODEL_FORMAT_VERSION, ShapeModel};
 use crate::params::Params;
-use crate::segments::Segment;
+use crate::segments::{self, Segment};
 
 /// What a frame gives the pipeline.
 #[derive(Debug, Clone, Copy)]
@@ -102,6 +108,9 @@ impl Pipeline {
     /// A pipeline for `models` with validated `params`.
     pub fn new(params: Params, models: Vec<ShapeModel>) -> Result<Self> {
         params.validate()?;
+        for m in &models {
+            check_model(m)?;
+        }
         Ok(Pipeline { params, models })
     }
 
@@ -122,26 +131,127 @@ impl Pipeline {
         &self.models
     }
 
-    /// Runs the whole pipeline on one frame; deterministic given `params.seed`.
+    /// Runs the whole pipeline on one frame: edges -> segments (Sect. 1) -> center points
+    /// (Sect. 4) -> one particle set per start and model path (Sects. 3, 5, 6) -> scored,
+    /// suppressed detections. Deterministic given `params.seed`.
     pub fn run(&self, input: FrameInput<'_>, observer: &mut dyn Observer) -> Result<FrameResult> {
         let start = std::time::Instant::now();
+        let p = &self.params;
         let (width, height) = input.dimensions()?;
         let image = match input {
             FrameInput::Image(i) | FrameInput::ImageAndEdges { image: i, .. } => Some(i),
             FrameInput::EdgeMap(_) => None,
         };
         observer.frame(width, height, image);
-        // The stages (edges, segments, centers, filter) are wired in by the engine.
-        let detections = Vec::new();
+        let range = self.radius_range(width, height)?;
+        let edges = match input {
+            FrameInput::Image(i) => crate::edges::from_image(i, &p.edges)?,
+            FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. } => {
+                crate::edges::from_edge_map(e, &p.edges)?
+            }
+        };
+        observer.edges(&edges.binary);
+        let segs = segments::fit(&edges, &p.segments);
+        observer.segments(&segs);
+        let cps = centers::generate(&segs, &p.centers, range);
+        let xyr: Vec<[f64; 3]> = cps.iter().map(|c| c.xyr()).collect();
+        observer.centers(&xyr);
+        let index = CenterIndex::new(&cps, width, height, p.centers.index_cell);
+        let grid = verify::SegmentGrid::new(&segs, width, height, p.centers.index_cell);
+        let fd = detect::FrameData {
+            width,
+            height,
+            segments: &segs,
+            centers: &cps,
+            scene: crate::filter::Scene {
+                segments: &segs,
+                centers: &cps,
+                index: &index,
+            },
+            grid: &grid,
+        };
+        let mut detections = Vec::new();
+        let mut steps = 0;
+        for (mi, model) in self.models.iter().enumerate() {
+            let mut rng = ChaCha8Rng::seed_from_u64(p.seed.wrapping_add(mi as u64));
+            let hyps = detect::hypotheses(&fd, model, p, &mut rng, observer, &mut steps);
+            let dets = hyps.into_iter().map(|h| h.detection).collect();
+            detections.extend(detect::suppress(dets, p));
+        }
+        detections.sort_by(|a, b| b.score.total_cmp(&a.score));
         observer.detections(&detections);
         Ok(FrameResult {
             width,
             height,
             detections,
             stats: FrameStats {
+                segments: segs.len(),
+                centers: cps.len(),
+                filter_steps: steps,
                 elapsed_ms: start.elapsed().as_secs_f64() * 1e3,
-                ..FrameStats::default()
             },
         })
     }
+
+    /// The radii center points need for these models at this image size; an error when the
+    /// image is too small for any model to fit at the largest scale.
+    fn radius_range(&self, width: u32, height: u32) -> Result<RadiusRange> {
+        let p = &self.params;
+        let mut max: f64 = 0.0;
+        for m in &self.models {
+            let s = detect::scale_range(m, height, p)[1];
+            let r = m
+                .paths
+                .iter()
+                .flat_map(|q| q.points.iter())
+                .map(|q| q.r)
+                .fold(0.0, f64::max);
+            let w_needed = s * m.width.min(m.height * width as f64 / height as f64);
+            if s * r < p.centers.min_radius || w_needed < 2.0 * p.centers.min_radius {
+                return Err(Error::input(
+                    format!("image {width}x{height}"),
+                    format!(
+                        "too small for model `{}`: at the largest scale (detection.scale_max = {}) its widest disk has radius {:.1} px, below centers.min_radius = {}",
+                        m.name,
+                        p.detection.scale_max,
+                        s * r,
+                        p.centers.min_radius
+                    ),
+                ));
+            }
+            max = max.max(1.25 * s * r);
+        }
+        Ok(RadiusRange {
+            min: p.centers.min_radius,
+            max,
+        })
+    }
+}
+
+/// A model the engine can walk: this format version, paths of two points or more, an outline.
+fn check_model(m: &ShapeModel) -> Result<()> {
+    let bad = |reason: String| Error::Model {
+        what: m.name.clone(),
+        reason,
+    };
+    if m.format_version != MODEL_FORMAT_VERSION {
+        return Err(bad(format!(
+            "format_version {} is not supported (this build reads {MODEL_FORMAT_VERSION})",
+            m.format_version
+        )));
+    }
+    if m.paths.is_empty() || m.paths.iter().any(|q| q.points.len() < 2) {
+        return Err(bad(
+            "needs at least one skeleton path of at least two points".into(),
+        ));
+    }
+    if m.outline.len() < 3 {
+        return Err(bad(
+            "needs an outline polygon of at least three points".into()
+        ));
+    }
+    if !(m.height > 0.0 && m.width > 0.0) {
+        return Err(bad(format!("has an empty size {}x{}", m.width, m.height)));
+    }
+    Ok(())
 }

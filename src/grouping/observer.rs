@@ -51,6 +51,11 @@ pub trait Observer {
     /// A model path as placed in the image for one start (seed hypothesis), before its
     /// particle set is walked: points `[x, y, r]` in image pixels, in walking order.
     fn placed_path(&mut self, _model: &str, _path: usize, _start: usize, _points: &[[f64; 3]]) {}
+    /// Whether [`Observer::step`] and [`Observer::placed_path`] are wanted: building every
+    /// particle's walk at every step costs time, so observers that ignore them say `false`.
+    fn wants_particles(&self) -> bool {
+        true
+    }
     /// One particle-filter step.
     fn step(&mut self, _step: &StepView<'_>) {}
     /// The frame's final detections.
@@ -61,4 +66,8 @@ pub trait Observer {
 #[derive(Debug, Default, Clone, Copy)]
 pub struct NoObserver;
 
-impl Observer for NoObserver {}
+impl Observer for NoObserver {
+    fn wants_particles(&self) -> bool {
+        false
+    }
+}

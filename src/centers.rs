@@ -1,0 +1,453 @@
+//! Sect. 4: geometric construction of center points (candidate skeleton points) from pairs of
+//! line segments, and a grid index answering "center points near (x, y)".
+//!
+//! For two sample points `p1 ∈ S1`, `p2 ∈ S2` the center `c(p1, p2)` is the midpoint of the
+//! projections `p1'`, `p2'` of `p1`, `p2` onto the bisector `B` of the angle `∠(Qp1, Qp2)` at
+//! the lines' intersection `Q`, each projected orthogonally to its own segment's direction.
+//! With `u_i` the unit vector from `Q` towards `p_i`, `t_i = |p_i − Q|` and `θ = ∠(u1, u2)`,
+//! the projection of `p_i` lies at distance `s_i = t_i / cos(θ/2)` from `Q` along
+//! `b = (u1 + u2)/|u1 + u2|`, so `c = Q + b (s1 + s2)/2` and the quality is
+//! `e = |p1' − c| = |s1 − s2| / 2`. Parallel segments: `c = (p1 + p2)/2` and `e` is half the
+//! offset of `p1`, `p2` along the common direction (the same construction's limit).
+//!
+//! Since `e ≤ T_e` means `|t1 − t2| ≤ 2 T_e cos(θ/2) ≤ 2 T_e`, the partners of one sample
+//! point are found in closed form: only the samples of `S2` in that band are visited, so the
+//! cost is linear (not quadratic) in the samples of a pair.
+
+use crate::params::CenterParams;
+use crate::segments::Segment;
+
+/// One center point (Sect. 4) with everything the filter needs about it (Sects. 5, 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CenterPoint {
+    /// Position `c` (pixels).
+    pub pos: [f64; 2],
+    /// Radius of the disk: mean distance from `c` to its two source points.
+    pub r: f64,
+    /// Quality `e` (pixels): 0 when both segments are tangent to the disk.
+    pub e: f64,
+    /// Indices of the source segments `(S1, S2)` in the frame's segment list.
+    pub segs: [usize; 2],
+    /// Source points `p1 ∈ S1`, `p2 ∈ S2`.
+    pub src: [[f64; 2]; 2],
+    /// Unit direction of the local symmetry axis (the bisector `B`; sign arbitrary).
+    pub axis: [f64; 2],
+}
+
+impl CenterPoint {
+    /// As `[x, y, r]`.
+    pub fn xyr(&self) -> [f64; 3] {
+        [self.pos[0], self.pos[1], self.r]
+    }
+
+    /// `V_i = p_i − c` (Sect. 5), for `i` in 0, 1.
+    pub fn v(&self, i: usize) -> [f64; 2] {
+        [self.src[i][0] - self.pos[0], self.src[i][1] - self.pos[1]]
+    }
+}
+
+/// Which radii matter: centers outside `[min, max]` are not generated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadiusRange {
+    pub min: f64,
+    pub max: f64,
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn norm(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// Equidistant samples of a segment with step close to `eps`, both endpoints included.
+fn samples(s: &Segment, eps: f64) -> (usize, f64) {
+    let n = ((s.length() / eps).round() as usize).max(1);
+    (n, s.length() / n as f64)
+}
+
+/// Distance between two segments (smallest distance of any endpoint to the other segment, or
+/// 0 if they cross): used to skip pairs that cannot share a disk of the allowed radius.
+pub fn segment_gap(s: &Segment, t: &Segment) -> f64 {
+    let crossing = {
+        let d1 = cross(sub(s.b, s.a), sub(t.a, s.a));
+        let d2 = cross(sub(s.b, s.a), sub(t.b, s.a));
+        let d3 = cross(sub(t.b, t.a), sub(s.a, t.a));
+        let d4 = cross(sub(t.b, t.a), sub(s.b, t.a));
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    if crossing {
+        return 0.0;
+    }
+    point_segment_distance(s.a, t)
+        .min(point_segment_distance(s.b, t))
+        .min(point_segment_distance(t.a, s))
+        .min(point_segment_distance(t.b, s))
+}
+
+/// `d_e(p, S)`: Euclidean distance from a point to a segment (Sect. 5).
+pub fn point_segment_distance(p: [f64; 2], s: &Segment) -> f64 {
+    let d = sub(s.b, s.a);
+    let l2 = dot(d, d);
+    let t = if l2 > 0.0 {
+        (dot(sub(p, s.a), d) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    norm(sub(p, [s.a[0] + t * d[0], s.a[1] + t * d[1]]))
+}
+
+/// The center point of two sample points `p1` on a line of direction `d1` and `p2` on a line
+/// of direction `d2` (Sect. 4, Fig. 2). `None` when a point lies on the lines' intersection.
+/// Returns the center and its quality `e`.
+pub fn center_of(
+    p1: [f64; 2],
+    d1: [f64; 2],
+    p2: [f64; 2],
+    d2: [f64; 2],
+    parallel_sin: f64,
+) -> Option<([f64; 2], f64, [f64; 2])> {
+    let sin = cross(d1, d2);
+    if sin.abs() <= parallel_sin {
+        // Parallel: c = (p1 + p2)/2; p1', p2' are the feet on the midline along d1.
+        let c = [(p1[0] + p2[0]) / 2.0, (p1[1] + p2[1]) / 2.0];
+        let e = dot(sub(p1, p2), d1).abs() / 2.0;
+        return Some((c, e, d1));
+    }
+    // Q = p1 + a d1 with (Q − p2) × d2 = 0.
+    let a = cross(sub(p2, p1), d2) / sin;
+    let q = [p1[0] + a * d1[0], p1[1] + a * d1[1]];
+    let (w1, w2) = (sub(p1, q), sub(p2, q));
+    let (t1, t2) = (norm(w1), norm(w2));
+    if t1 <= 1e-9 || t2 <= 1e-9 {
+        return None;
+    }
+    let u1 = [w1[0] / t1, w1[1] / t1];
+    let u2 = [w2[0] / t2, w2[1] / t2];
+    let bsum = [u1[0] + u2[0], u1[1] + u2[1]];
+    let bl = norm(bsum);
+    if bl <= 1e-9 {
+        return None; // p1, p2 on opposite rays of one line: no wedge
+    }
+    let b = [bsum[0] / bl, bsum[1] / bl];
+    let half_cos = dot(b, u1);
+    let (s1, s2) = (t1 / half_cos, t2 / half_cos);
+    let s = (s1 + s2) / 2.0;
+    Some(([q[0] + s * b[0], q[1] + s * b[1]], (s1 - s2).abs() / 2.0, b))
+}
+
+/// All center points of a set of segments (Sect. 4) with `e ≤ T_e` and radius in `range`.
+///
+/// Only pairs whose gap is at most `2 range.max` and whose wedge opening is at most
+/// `max_wedge_deg` are considered ("pairs that can matter": a disk of the allowed size can
+/// touch both, and they face each other rather than continue each other around a corner).
+pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> Vec<CenterPoint> {
+    let mut out = Vec::new();
+    let boxes: Vec<[f64; 4]> = segments
+        .iter()
+        .map(|s| {
+            [
+                s.a[0].min(s.b[0]),
+                s.a[1].min(s.b[1]),
+                s.a[0].max(s.b[0]),
+                s.a[1].max(s.b[1]),
+            ]
+        })
+        .collect();
+    let reach = 2.0 * range.max;
+    for i in 0..segments.len() {
+        for j in i + 1..segments.len() {
+            let (bi, bj) = (boxes[i], boxes[j]);
+            if bj[0] > bi[2] + reach
+                || bi[0] > bj[2] + reach
+                || bj[1] > bi[3] + reach
+                || bi[1] > bj[3] + reach
+            {
+                continue;
+            }
+            if segment_gap(&segments[i], &segments[j]) > reach {
+                continue;
+            }
+            pair_centers(segments, i, j, p, range, &mut out);
+        }
+    }
+    out
+}
+
+/// The center points of one pair `(S_i, S_j)`, appended to `out`.
+pub fn pair_centers(
+    segments: &[Segment],
+    i: usize,
+    j: usize,
+    p: &CenterParams,
+    range: RadiusRange,
+    out: &mut Vec<CenterPoint>,
+) {
+    let (s1, s2) = (&segments[i], &segments[j]);
+    if s1.length() <= 0.0 || s2.length() <= 0.0 {
+        return;
+    }
+    let (d1, d2) = (s1.direction(), s2.direction());
+    let cos_max = (p.max_wedge_deg.to_radians() / 2.0).cos();
+    let (n1, h1) = samples(s1, p.epsilon);
+    let (n2, h2) = samples(s2, p.epsilon);
+    let sin = cross(d1, d2);
+    let parallel = sin.abs() <= p.parallel_sin;
+    // Parametrise S2 by tau: its signed coordinate along d2 from Q (if parallel: along d1).
+    let (origin, tau_a2) = if parallel {
+        ([0.0, 0.0], dot(s2.a, d1))
+    } else {
+        let a = cross(sub(s2.a, s1.a), d2) / sin;
+        let q = [s1.a[0] + a * d1[0], s1.a[1] + a * d1[1]];
+        (q, dot(sub(s2.a, q), d2))
+    };
+    let dir2 = s2.direction();
+    // Sample k of S2 sits at tau_a2 + k * step2 (step2 < 0 if S2 runs against d1).
+    let step2 = if parallel { h2 * dot(dir2, d1) } else { h2 };
+    let band = 2.0 * p.t_e;
+    for k1 in 0..=n1 {
+        let p1 = [
+            s1.a[0] + k1 as f64 * h1 * d1[0],
+            s1.a[1] + k1 as f64 * h1 * d1[1],
+        ];
+        let windows: [(f64, f64); 2] = if parallel {
+            let r = dot(p1, d1);
+            [(r - band, r + band), (f64::NAN, f64::NAN)]
+        } else {
+            let t1 = norm(sub(p1, origin));
+            [(t1 - band, t1 + band), (-t1 - band, -t1 + band)]
+        };
+        for (lo, hi) in windows {
+            if lo.is_nan() {
+                continue;
+            }
+            let (ka, kb) = ((lo - tau_a2) / step2, (hi - tau_a2) / step2);
+            let (ka, kb) = (
+                ka.min(kb).ceil().max(0.0),
+                ka.max(kb).floor().min(n2 as f64),
+            );
+            if ka > kb {
+                continue;
+            }
+            for k2 in ka as usize..=kb as usize {
+                let p2 = [
+                    s2.a[0] + k2 as f64 * h2 * dir2[0],
+                    s2.a[1] + k2 as f64 * h2 * dir2[1],
+                ];
+                let Some((c, e, axis)) = center_of(p1, d1, p2, d2, p.parallel_sin) else {
+                    continue;
+                };
+                if e > p.t_e {
+                    continue;
+                }
+                let (v1, v2) = (sub(p1, c), sub(p2, c));
+                // Wedge opening: the angle between the lines on the disk's side.
+                if !parallel && dot(axis, d1).abs().min(1.0) < cos_max {
+                    continue;
+                }
+                let r = (norm(v1) + norm(v2)) / 2.0;
+                if r < range.min || r > range.max {
+                    continue;
+                }
+                out.push(CenterPoint {
+                    pos: c,
+                    r,
+                    e,
+                    segs: [i, j],
+                    src: [p1, p2],
+                    axis,
+                });
+            }
+        }
+    }
+}
+
+/// A uniform grid over center positions: "which centers lie near (x, y)".
+#[derive(Debug, Clone)]
+pub struct CenterIndex {
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    /// Center indices sorted by cell; `starts[k]..starts[k + 1]` are those of cell `k`.
+    order: Vec<u32>,
+    starts: Vec<u32>,
+}
+
+impl CenterIndex {
+    /// Builds the grid for an image of `width` x `height` with square cells of `cell` pixels.
+    pub fn new(centers: &[CenterPoint], width: u32, height: u32, cell: f64) -> Self {
+        let cols = ((width as f64 / cell).ceil() as usize).max(1);
+        let rows = ((height as f64 / cell).ceil() as usize).max(1);
+        let key = |c: &CenterPoint| {
+            let cx = ((c.pos[0] / cell).floor().max(0.0) as usize).min(cols - 1);
+            let cy = ((c.pos[1] / cell).floor().max(0.0) as usize).min(rows - 1);
+            cy * cols + cx
+        };
+        let mut counts = vec![0u32; cols * rows + 1];
+        for c in centers {
+            counts[key(c) + 1] += 1;
+        }
+        for k in 1..counts.len() {
+            counts[k] += counts[k - 1];
+        }
+        let mut fill = counts.clone();
+        let mut order = vec![0u32; centers.len()];
+        for (i, c) in centers.iter().enumerate() {
+            let k = key(c);
+            order[fill[k] as usize] = i as u32;
+            fill[k] += 1;
+        }
+        CenterIndex {
+            cell,
+            cols,
+            rows,
+            order,
+            starts: counts,
+        }
+    }
+
+    /// Calls `f(index)` for every center within the square of half-side `radius` around
+    /// `(x, y)` (callers apply their own exact test).
+    pub fn near(&self, x: f64, y: f64, radius: f64, mut f: impl FnMut(usize)) {
+        let lo = |v: f64| ((v - radius) / self.cell).floor().max(0.0) as usize;
+        let hi =
+            |v: f64, n: usize| (((v + radius) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        if x + radius < 0.0 || y + radius < 0.0 {
+            return;
+        }
+        for cy in lo(y)..=hi(y, self.rows) {
+            for cx in lo(x)..=hi(x, self.cols) {
+                let k = cy * self.cols + cx;
+                for &i in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
+                    f(i as usize);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> CenterParams {
+        CenterParams::default()
+    }
+
+    #[test]
+    fn center_of_a_right_angle_wedge() {
+        // Lines y = 0 and x = 0 meet at Q = (0, 0); p1 = (4, 0), p2 = (0, 4): both at t = 4,
+        // bisector at 45°, s = 4 / cos 45° = 4√2, so c = (4, 4) and e = 0.
+        let (c, e, b) = center_of([4.0, 0.0], [1.0, 0.0], [0.0, 4.0], [0.0, 1.0], 1e-6).unwrap();
+        assert!(
+            (c[0] - 4.0).abs() < 1e-9 && (c[1] - 4.0).abs() < 1e-9,
+            "{c:?}"
+        );
+        assert!(e.abs() < 1e-9);
+        assert!((b[0] - b[1]).abs() < 1e-9);
+        // p2 = (0, 6): s1 = 4√2, s2 = 6√2, c = Q + 5√2 b = (5, 5), e = √2.
+        let (c, e, _) = center_of([4.0, 0.0], [1.0, 0.0], [0.0, 6.0], [0.0, -1.0], 1e-6).unwrap();
+        assert!(
+            (c[0] - 5.0).abs() < 1e-9 && (c[1] - 5.0).abs() < 1e-9,
+            "{c:?}"
+        );
+        assert!((e - 2f64.sqrt()).abs() < 1e-9, "{e}");
+    }
+
+    #[test]
+    fn center_of_parallel_lines_is_the_midpoint() {
+        let (c, e, _) = center_of([2.0, 0.0], [1.0, 0.0], [3.0, 10.0], [-1.0, 0.0], 1e-6).unwrap();
+        assert_eq!(c, [2.5, 5.0]);
+        assert!((e - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn parallel_pair_gives_centers_on_the_midline() {
+        let segs = [
+            Segment::new([0.0, 0.0], [40.0, 0.0]),
+            Segment::new([40.0, 20.0], [0.0, 20.0]),
+        ];
+        let range = RadiusRange {
+            min: 1.0,
+            max: 50.0,
+        };
+        let cs = generate(&segs, &params(), range);
+        assert!(cs.len() >= 10, "{}", cs.len());
+        for c in &cs {
+            assert!((c.pos[1] - 10.0).abs() < 1e-9);
+            assert!(c.e <= params().t_e + 1e-9);
+            assert!((c.r - 10.0).abs() < 0.5, "{}", c.r);
+            assert!(c.axis[1].abs() < 1e-9);
+        }
+        // Too small a radius range: none.
+        assert!(generate(&segs, &params(), RadiusRange { min: 1.0, max: 5.0 }).is_empty());
+    }
+
+    #[test]
+    fn wedge_centers_lie_on_the_bisector() {
+        // Two segments of a 60° wedge opening from Q = (0, 0) to the right.
+        let a = 30f64.to_radians();
+        let segs = [
+            Segment::new(
+                [10.0 * a.cos(), -10.0 * a.sin()],
+                [60.0 * a.cos(), -60.0 * a.sin()],
+            ),
+            Segment::new(
+                [10.0 * a.cos(), 10.0 * a.sin()],
+                [60.0 * a.cos(), 60.0 * a.sin()],
+            ),
+        ];
+        let cs = generate(
+            &segs,
+            &params(),
+            RadiusRange {
+                min: 1.0,
+                max: 100.0,
+            },
+        );
+        assert!(!cs.is_empty());
+        for c in &cs {
+            assert!(c.pos[1].abs() < 1e-6, "{:?}", c.pos);
+            // Radius of the inscribed disk at distance x from Q: x sin 30°.
+            assert!(
+                (c.r - c.pos[0] * 0.5).abs() < 0.1 * c.r + 2.0 * c.e,
+                "{c:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn index_finds_exactly_the_nearby_centers() {
+        let segs = [
+            Segment::new([0.0, 0.0], [100.0, 0.0]),
+            Segment::new([0.0, 30.0], [100.0, 30.0]),
+        ];
+        let cs = generate(
+            &segs,
+            &params(),
+            RadiusRange {
+                min: 1.0,
+                max: 50.0,
+            },
+        );
+        let idx = CenterIndex::new(&cs, 120, 60, 8.0);
+        let mut found = Vec::new();
+        idx.near(50.0, 15.0, 10.0, |i| found.push(i));
+        let truth: Vec<usize> = (0..cs.len())
+            .filter(|&i| (cs[i].pos[0] - 50.0).abs() <= 10.0 && (cs[i].pos[1] - 15.0).abs() <= 10.0)
+            .collect();
+        assert!(!truth.is_empty());
+        for t in &truth {
+            assert!(found.contains(t));
+        }
+    }
+}

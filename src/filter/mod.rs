@@ -1,0 +1,295 @@
+//! Sects. 3 and 6: the Rao-Blackwellized SIR particle filter that walks one model skeleton
+//! path over the frame's center points.
+//!
+//! Each particle is a trajectory of center points (a node in the shared [`tree::Tree`]), its
+//! own similarity frame ([`motion::Frame`]) and its log weight. One filter step, for each
+//! particle: predict the next pose from the model path (motion model, [`motion`]); collect the
+//! candidates `x_j` — center points with motion density above `α` — and their likelihood
+//! `p(z | m, x_j) = C(c_{t−1}, x_j) M(x_j)` (eqs. 13-15); update the weight by eq. (6); draw
+//! the next center through the Gaussian of eqs. (7)-(9) ([`proposal`]). Then normalise and
+//! resample selectively when `N_eff < N/2` (eq. 10, [`resample`]).
+//!
+//! Departures, each for a stated reason:
+//! - The walk starts at a model point `k0` inside the path (where the disk is large and the
+//!   symmetry is well defined; a skeleton endpoint has radius ~0) and walks to the path's end,
+//!   then from `k0` back to its start.
+//! - A "gap" candidate with likelihood `miss_likelihood` is always offered: the particle moves
+//!   to the predicted pose without a center, so partial contours (occlusion, faded edges) do
+//!   not end the walk (the paper: "grouping of only parts of contours is possible").
+//! - Eq. (6) sums `p(z | m, x_j)` times the motion density (the discrete form of eq. 5), so a
+//!   candidate barely inside the `α` region counts less than one on the predicted point.
+
+pub mod motion;
+pub mod proposal;
+pub mod resample;
+pub mod tree;
+
+use rand::Rng;
+
+use crate::centers::{CenterIndex, CenterPoint};
+use crate::model::ModelPath;
+use crate::params::{FilterParams, SmoothnessParams};
+use crate::segments::Segment;
+use crate::smoothness::{gauss, smoothness};
+use motion::{Frame, SimilarityFit};
+use proposal::Candidate;
+use tree::{TNode, Tree};
+
+/// What one filter run sees: the frame's segments and center points, and the model path.
+#[derive(Debug, Clone, Copy)]
+pub struct Scene<'a> {
+    pub segments: &'a [Segment],
+    pub centers: &'a [CenterPoint],
+    pub index: &'a CenterIndex,
+}
+
+/// Where a particle set starts: the model point `k0`, the center (if any) and pose it is
+/// placed on, and its similarity frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    pub model_index: usize,
+    pub center: Option<u32>,
+    pub pose: [f64; 3],
+    pub frame: Frame,
+}
+
+/// The best particle at the end of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walk {
+    /// Its trajectory in walking order (start first).
+    pub nodes: Vec<TNode>,
+    /// Its similarity fit of walked centers to model points.
+    pub fit: SimilarityFit,
+    /// Its frame at the end.
+    pub frame: Frame,
+    /// Mean over steps of the chosen candidate's likelihood (gaps count `miss_likelihood`).
+    pub quality: f64,
+    /// Steps that landed on a center point (the start included).
+    pub real_steps: usize,
+}
+
+/// One particle: a leaf of the trajectory tree, its weight and its walking state.
+#[derive(Debug, Clone, Copy)]
+struct Particle {
+    node: u32,
+    log_w: f64,
+    pose: [f64; 3],
+    last: Option<u32>,
+    anchor: ([f64; 3], Option<u32>),
+    fit: SimilarityFit,
+    frame: Frame,
+    quality: f64,
+    real: u32,
+}
+
+/// Called after every step with the particles' walks (oldest first) and normalised weights;
+/// built only when the observer asks (`want_walks`).
+pub struct StepReport {
+    pub step: usize,
+    pub walks: Vec<(Vec<[f64; 3]>, f64)>,
+    pub n_eff: f64,
+    pub candidates: usize,
+    pub resampled: bool,
+}
+
+/// The order model points are visited in from `k0`: `(index, predecessor)` pairs, forward to
+/// the end, then backward from `k0` to 0.
+pub fn visiting_order(n: usize, k0: usize) -> Vec<(usize, usize)> {
+    let mut order: Vec<(usize, usize)> = (k0 + 1..n).map(|m| (m, m - 1)).collect();
+    order.extend((0..k0).rev().map(|m| (m, m + 1)));
+    order
+}
+
+/// Parameters of one run.
+#[derive(Debug, Clone, Copy)]
+pub struct RunParams<'a> {
+    pub filter: &'a FilterParams,
+    pub smoothness: &'a SmoothnessParams,
+    /// Mean radius `R̄` of the path (model pixels): unit of the motion and radius sigmas.
+    pub r_mean: f64,
+    /// Allowed scale range `[s_min, s_max]` (image pixels per model pixel).
+    pub scale_range: [f64; 2],
+}
+
+/// Runs the particle filter along `path` from `start`; `report` gets every step when
+/// `want_walks` (walk reconstruction costs `O(N t)` per step).
+pub fn run(
+    scene: Scene<'_>,
+    path: &ModelPath,
+    start: Start,
+    p: RunParams<'_>,
+    rng: &mut impl Rng,
+    want_walks: bool,
+    report: &mut dyn FnMut(StepReport),
+) -> Walk {
+    let f = p.filter;
+    let n = f.particles;
+    let pts = &path.points;
+    let k0 = start.model_index.min(pts.len() - 1);
+    let mut tree = Tree::new();
+    let root = tree.push(TNode {
+        center: start.center,
+        pose: start.pose,
+        model_index: k0 as u32,
+        parent: None,
+    });
+    let mut fit = SimilarityFit::default();
+    if start.center.is_some() {
+        fit.add(
+            [pts[k0].x, pts[k0].y],
+            pts[k0].r,
+            [start.pose[0], start.pose[1]],
+            start.pose[2],
+        );
+    }
+    let init = Particle {
+        node: root,
+        log_w: -(n as f64).ln(),
+        pose: start.pose,
+        last: start.center,
+        anchor: (start.pose, start.center),
+        fit,
+        frame: start.frame,
+        quality: if start.center.is_some() {
+            1.0
+        } else {
+            f.miss_likelihood
+        },
+        real: start.center.is_some() as u32,
+    };
+    let mut particles = vec![init; n];
+    let gate = motion::gate(f.alpha);
+    let order = visiting_order(pts.len(), k0);
+    let mut cands: Vec<Candidate> = Vec::new();
+    for (t, &(m, pm)) in order.iter().enumerate() {
+        let mut n_cands = 0;
+        for part in particles.iter_mut() {
+            let (prev_pose, prev_last) = if m < k0 && pm == k0 {
+                part.anchor
+            } else {
+                (part.pose, part.last)
+            };
+            let fr = part.frame;
+            let mean = motion::predict(prev_pose, &pts[pm], &pts[m], &fr);
+            let unit = fr.scale * p.r_mean;
+            let (sxy, sr) = (f.motion_sigma_xy * unit, f.motion_sigma_r * unit);
+            cands.clear();
+            let reach = gate.sqrt() * sxy;
+            scene.index.near(mean[0], mean[1], reach, |j| {
+                let c = &scene.centers[j];
+                let d2 = motion::mahalanobis2(c.xyr(), mean, sxy, sr);
+                if d2 < gate {
+                    cands.push(Candidate {
+                        center: Some(j as u32),
+                        xyr: c.xyr(),
+                        likelihood: gauss(c.r - mean[2], f.sigma3 * unit),
+                        motion: motion::density(d2),
+                    });
+                }
+            });
+            // Smoothness is the costly term: evaluate it for the 2K best by motion and M.
+            proposal::keep_best(&mut cands, 2 * f.k);
+            if let Some(last) = prev_last {
+                let c1 = &scene.centers[last as usize];
+                for c in cands.iter_mut() {
+                    let c2 = &scene.centers[c.center.unwrap() as usize];
+                    c.likelihood *= smoothness(scene.segments, c1, c2, p.smoothness);
+                }
+            }
+            proposal::keep_best(&mut cands, f.k);
+            n_cands += cands.len();
+            let mass: f64 = cands.iter().map(Candidate::mass).sum();
+            let total = mass + f.miss_likelihood;
+            part.log_w += total.ln();
+            let pick = if rng.random::<f64>() * total < f.miss_likelihood {
+                None
+            } else {
+                proposal::draw(&cands, [sxy, sr], 1.0, rng)
+            };
+            let (center, pose, lik) = match pick {
+                Some(i) => (cands[i].center, cands[i].xyr, cands[i].likelihood),
+                None => (None, mean, f.miss_likelihood),
+            };
+            part.node = tree.push(TNode {
+                center,
+                pose,
+                model_index: m as u32,
+                parent: Some(part.node),
+            });
+            part.pose = pose;
+            part.quality += lik;
+            if center.is_some() {
+                part.last = center;
+                part.real += 1;
+                part.fit
+                    .add([pts[m].x, pts[m].y], pts[m].r, [pose[0], pose[1]], pose[2]);
+                part.frame = refit(&part.fit, start.frame, p, f);
+            }
+        }
+        let mut log_w: Vec<f64> = particles.iter().map(|q| q.log_w).collect();
+        let w = resample::normalise(&mut log_w);
+        for (q, lw) in particles.iter_mut().zip(&log_w) {
+            q.log_w = *lw;
+        }
+        let ne = resample::n_eff(&w);
+        let walks = if want_walks {
+            particles
+                .iter()
+                .zip(&w)
+                .map(|(q, wi)| (tree.walk(q.node).iter().map(|nd| nd.pose).collect(), *wi))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let resampled = ne < f.resample_threshold * n as f64;
+        if resampled {
+            let idx = resample::systematic(&w, n, rng);
+            let old = particles.clone();
+            let u = -(n as f64).ln();
+            particles = idx
+                .into_iter()
+                .map(|i| Particle { log_w: u, ..old[i] })
+                .collect();
+        }
+        report(StepReport {
+            step: t,
+            walks,
+            n_eff: ne,
+            candidates: n_cands,
+            resampled,
+        });
+    }
+    let best = particles
+        .iter()
+        .max_by(|a, b| {
+            a.log_w
+                .total_cmp(&b.log_w)
+                .then(a.quality.total_cmp(&b.quality))
+        })
+        .copied()
+        .expect("at least one particle");
+    let steps = order.len() + 1;
+    Walk {
+        nodes: tree.walk(best.node),
+        fit: best.fit,
+        frame: best.frame,
+        quality: best.quality / steps as f64,
+        real_steps: best.real as usize,
+    }
+}
+
+/// A particle's frame re-estimated from its walk: Procrustes rotation (clamped to
+/// `±max_rotation`) once the walked model points spread over a radius, scale from the
+/// radii and the positions (geometric mean), clamped to the scale range.
+fn refit(fit: &SimilarityFit, seed: Frame, p: RunParams<'_>, f: &FilterParams) -> Frame {
+    let max_rot = f.max_rotation_deg.to_radians();
+    let rs = fit.radius_scale().unwrap_or(seed.scale);
+    let (scale, theta) = match fit.solve(p.r_mean) {
+        Some((s, th, _)) if fit.count() >= 3 => ((s * rs).sqrt(), th.clamp(-max_rot, max_rot)),
+        _ => (rs, seed.theta),
+    };
+    Frame {
+        scale: scale.clamp(p.scale_range[0], p.scale_range[1]),
+        theta,
+    }
+}

@@ -1,0 +1,160 @@
+//! The engine on synthetic scenes: the object is found and its contour grouped (boundary
+//! precision >= 0.9, recall >= 0.8 against the true outline, tolerance 2% of the box
+//! diagonal) at scales 0.5x-2x, anywhere in the image, with distractors between the sides,
+//! with 30% of the outline faded out; same seed, same result.
+
+use contour_grouping::grouping::{Detection, FrameInput, NoObserver, Pipeline};
+use contour_grouping::model;
+use contour_grouping::params::Params;
+use contour_grouping::synth::{Placement, Scene, SceneSpec, render};
+
+/// Boundary precision and recall of a detection's segments against an outline image.
+fn boundary_pr(det: &Detection, outline: &image::GrayImage, bbox: [f64; 4]) -> (f64, f64) {
+    let tol = 0.02 * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1]);
+    let truth: Vec<[f64; 2]> = outline
+        .enumerate_pixels()
+        .filter(|(_, _, v)| v.0[0] > 0)
+        .map(|(x, y, _)| [x as f64, y as f64])
+        .collect();
+    let mut samples = Vec::new();
+    for s in &det.segments {
+        let n = (s.length().ceil() as usize).max(1);
+        for k in 0..=n {
+            let u = k as f64 / n as f64;
+            samples.push([
+                s.a[0] + u * (s.b[0] - s.a[0]),
+                s.a[1] + u * (s.b[1] - s.a[1]),
+            ]);
+        }
+    }
+    let near = |p: &[f64; 2], set: &[[f64; 2]]| {
+        set.iter().any(|q| (p[0] - q[0]).hypot(p[1] - q[1]) <= tol)
+    };
+    let precision =
+        samples.iter().filter(|p| near(p, &truth)).count() as f64 / samples.len().max(1) as f64;
+    let recall =
+        truth.iter().filter(|p| near(p, &samples)).count() as f64 / truth.len().max(1) as f64;
+    (precision, recall)
+}
+
+fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    contour_grouping::grouping::detect::iou(a, b)
+}
+
+fn scene(
+    shape: &str,
+    w: u32,
+    h: u32,
+    center: [f64; 2],
+    height: f64,
+    tweak: impl FnOnce(&mut SceneSpec),
+) -> Scene {
+    let mut spec = SceneSpec {
+        width: w,
+        height: h,
+        objects: vec![Placement {
+            shape: shape.into(),
+            center,
+            height,
+            rotation: 0.05,
+        }],
+        seed: 11,
+        ..SceneSpec::default()
+    };
+    tweak(&mut spec);
+    render(&spec).expect("scene")
+}
+
+fn detect(shape: &str, sc: &Scene) -> Vec<Detection> {
+    let params = Params::default();
+    let m = model::build_builtin(shape, &params.model).expect("model");
+    let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
+    pipeline
+        .run(FrameInput::Image(&sc.image), &mut NoObserver)
+        .expect("run")
+        .detections
+}
+
+/// Asserts the best detection is the object and its contour is grouped well.
+fn assert_grouped(shape: &str, sc: &Scene, what: &str) {
+    let dets = detect(shape, sc);
+    let truth = sc.truth.objects[0].bbox;
+    let best = dets
+        .first()
+        .unwrap_or_else(|| panic!("{what}: no detection"));
+    let o = iou(&best.bbox, &truth);
+    assert!(
+        o >= 0.5,
+        "{what}: best box {:?} vs truth {truth:?}: IoU {o:.2}",
+        best.bbox
+    );
+    let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
+    assert!(
+        p >= 0.9 && r >= 0.8,
+        "{what}: boundary precision {p:.2}, recall {r:.2}"
+    );
+}
+
+#[test]
+fn bottle_found_at_scales_half_to_double_anywhere() {
+    for (k, (scale, cx, cy)) in [
+        (0.5, 90.0, 80.0),
+        (1.0, 330.0, 200.0),
+        (2.0, 240.0, 250.0),
+        (0.5, 400.0, 380.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let sc = scene("bottle", 480, 480, [cx, cy], 120.0 * scale, |s| {
+            s.seed = 20 + k as u64
+        });
+        assert_grouped("bottle", &sc, &format!("bottle x{scale} at ({cx}, {cy})"));
+    }
+}
+
+#[test]
+fn every_builtin_shape_is_found() {
+    for shape in ["mug", "swan", "apple"] {
+        let sc = scene(shape, 320, 240, [170.0, 120.0], 130.0, |_| {});
+        assert_grouped(shape, &sc, shape);
+    }
+}
+
+#[test]
+fn distractors_between_the_sides() {
+    let sc = scene("bottle", 320, 240, [160.0, 120.0], 150.0, |s| {
+        s.distractor_lines = 6
+    });
+    assert_grouped("bottle", &sc, "bottle with 6 distractor lines");
+}
+
+#[test]
+fn thirty_percent_of_the_outline_missing() {
+    let sc = scene("bottle", 320, 240, [150.0, 120.0], 150.0, |s| {
+        s.outline_gap = 0.3
+    });
+    let dets = detect("bottle", &sc);
+    let truth = sc.truth.objects[0].bbox;
+    let best = dets.first().expect("a detection");
+    assert!(
+        iou(&best.bbox, &truth) >= 0.5,
+        "{:?} vs {truth:?}",
+        best.bbox
+    );
+    // Recall is measured against the visible part of the outline: 70% of it is there.
+    let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
+    assert!(p >= 0.9, "precision {p:.2}");
+    assert!(r >= 0.8 * 0.7 - 0.05, "recall {r:.2} of the whole outline");
+}
+
+#[test]
+fn same_seed_same_result() {
+    let sc = scene("swan", 320, 240, [160.0, 120.0], 120.0, |s| {
+        s.clutter_lines = 40
+    });
+    let a = detect("swan", &sc);
+    let b = detect("swan", &sc);
+    assert_eq!(a, b);
+    assert!(!a.is_empty());
+}
