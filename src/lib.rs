@@ -10,6 +10,7 @@ pub mod error;
 pub mod eval;
 pub mod filter;
 pub mod grouping;
+pub mod interfaces;
 pub mod model;
 pub mod params;
 pub mod segments;
