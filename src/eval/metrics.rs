@@ -142,9 +142,10 @@ impl Matching {
         for i in (1..precision.len()).rev() {
             precision[i - 1] = precision[i - 1].max(precision[i]);
         }
+        // A fold from +0 (`sum` starts at -0, which prints as "-0.000" with no detections).
         (1..recall.len())
             .map(|i| (recall[i] - recall[i - 1]) * precision[i])
-            .sum()
+            .fold(0.0, |a, b| a + b)
     }
 }
 
@@ -338,6 +339,8 @@ mod tests {
         );
         let perfect = match_detections(&[det(0, 1.0, [0.0, 0.0, 10.0, 10.0])], &truth[..1], 0.5);
         assert_eq!(perfect.average_precision(), 1.0);
+        let nothing = match_detections(&[], &truth, 0.5).average_precision();
+        assert!(nothing == 0.0 && nothing.is_sign_positive(), "{nothing}");
     }
 
     fn square(x0: f64, y0: f64, side: f64) -> Vec<Segment> {

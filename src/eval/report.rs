@@ -254,15 +254,14 @@ impl EvalReport {
                 pair(b.and_then(|b| b.2)),
             );
         }
-        let ferrari_mean = mean(
-            self.classes
-                .iter()
-                .filter_map(|r| baseline(r.class).map(|b| b.1[1])),
-        );
+        let ferrari = |k: usize| {
+            let rates = self.classes.iter().filter_map(|r| baseline(r.class));
+            mean(rates.map(|b| b.1[k])).unwrap_or(0.0)
+        };
         let m = &self.mean;
         let _ = writeln!(
             t,
-            "| mean | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | - / {} | |",
+            "| mean | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {:.3} / {:.3} | |",
             m.dr_at_0_3_fppi,
             m.dr_at_0_4_fppi,
             m.dr_at_0_4_fppi_iou20,
@@ -271,7 +270,8 @@ impl EvalReport {
             opt(m.boundary_recall),
             self.ms_per_pair_median,
             self.ms_per_pair_p95,
-            opt(ferrari_mean),
+            ferrari(0),
+            ferrari(1),
         );
         let _ = writeln!(
             t,
