@@ -9,7 +9,11 @@ edges:                      # Sect. 1: gray-level edge image
   blur_sigma: 1.4           # Gaussian smoothing before Canny (pixels, 0 = none)
   canny_low: null           # Canny low threshold; null = derived from the image
   canny_high: null          # Canny high threshold; null = derived from the image
+  canny_high_quantile: 0.8  # derived high threshold: this quantile of the gradient at NMS maxima
+  canny_low_ratio: 0.4      # derived low threshold = this * high threshold
+  canny_min_high: 40.0      # derived high threshold never below this (Sobel; a step of c gray levels ~ 4c)
   edge_map_threshold: 0.12  # given edge maps (e.g. Berkeley *_edges.tif): keep strength >= this * 255
+  edge_map_low_ratio: 0.5   # hysteresis: weaker pixels down to this * threshold kept if connected
 
 segments:                   # Sect. 1: extended EM line fitting
   min_length: 8.0           # drop segments shorter than this (pixels)
@@ -18,10 +22,23 @@ segments:                   # Sect. 1: extended EM line fitting
   em_iterations: 8          # E-step + M-step rounds per chain
   em_sigma: 1.0             # E-step: std. dev. of a pixel's distance to its line (pixels)
   merge_angle_deg: 6.0      # merge collinear neighbours closer in angle than this (degrees)
+  em_outlier: 3.0           # pixels farther than this from every segment are unexplained (pixels)
+  min_support: 12           # EM removes segments of fewer edge pixels (and inserts none smaller)
+  em_rounds: 3              # extended-EM rounds (EM, then split / merge / insert) per chain
+  corner_snap: 5.0          # two segment ends meet at their lines' crossing within this (pixels)
 
 model:                      # Sects. 1, 7: shape model
   dce_vertices: 12          # discrete curve evolution stops at this many contour vertices
   samples: 50               # N equidistant points per skeleton path (the paper: 50)
+  dce_min_relevance: 0.005  # DCE also deletes, below dce_vertices, vertices less relevant than this
+  ligature_ratio: 1.6       # terminal branch shorter than this * its junction radius: removed
+  hole_min_fraction: 0.01   # holes smaller than this fraction of the shape's area are filled
+  degenerate_disk_fraction: 0.9  # one inscribed disk covers this much of the shape: no model (disk-like)
+  path_smoothing: 2         # path points smoothed over this many skeleton pixels either side
+  outline_tolerance: 1.0    # outline polygon: Douglas-Peucker tolerance (pixels)
+  line_max_width: 3.0       # ink nowhere thicker than this (pixels): the image is a line drawing
+  join_gap: 30.0            # line drawings: open line ends closer than this (pixels) are joined
+  builtin_height: 300       # built-in silhouettes are rasterised this many pixels tall
 
 centers:                    # Sect. 4: center points
   epsilon: 4.0              # sample step along each segment (pixels)

@@ -6,6 +6,7 @@
 //! the ROS 2 node and the MCAP replay are thin shells around it.
 
 pub mod centers;
+pub mod edges;
 pub mod error;
 pub mod eval;
 pub mod filter;
@@ -13,7 +14,11 @@ pub mod grouping;
 pub mod interfaces;
 pub mod model;
 pub mod params;
+#[cfg(feature = "ros-node")]
+pub mod ros;
+pub mod replay;
 pub mod segments;
+pub mod skeleton;
 pub mod smoothness;
 pub mod synth;
 #[cfg(feature = "viz")]

@@ -1,9 +1,13 @@
 //! The reference shape model (Sects. 1, 6, 7): skeleton paths of a binary shape, each a
 //! sequence of N equidistant points with the radius of the maximal disk at each point.
 
+use image::{DynamicImage, GrayImage};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::params::ModelParams;
+use crate::skeleton::{self, Skeleton};
+use crate::synth::Shape;
 
 /// Version of the model file format this build reads and writes.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
@@ -41,6 +45,139 @@ pub struct ShapeModel {
     pub outline: Vec<[f64; 2]>,
     /// What was done to the input (gaps closed, parts chosen, ...).
     pub notes: Vec<String>,
+}
+
+/// Builds a model from a filled mask (nonzero = inside): the DCE-pruned skeleton's kept paths
+/// (main path first), each resampled to `params.samples` points with maximal-disk radii, and
+/// the outer border as a polygon. Coordinates: pixels, origin at the top-left corner of the
+/// shape's bounding box. A disk-like shape (its skeleton collapses to a point) is an
+/// [`Error::Shape`] saying "degenerate".
+pub fn build_from_mask(
+    mask: &GrayImage,
+    name: &str,
+    source: &str,
+    params: &ModelParams,
+) -> Result<ShapeModel> {
+    Ok(build_with_skeleton(mask, name, source, params)?.0)
+}
+
+/// Like [`build_from_mask`], also returning the skeleton (for previews and inspection).
+pub fn build_with_skeleton(
+    mask: &GrayImage,
+    name: &str,
+    source: &str,
+    params: &ModelParams,
+) -> Result<(ShapeModel, Skeleton)> {
+    let what = if source.is_empty() { name } else { source };
+    let skel = skeleton::skeletonize(mask, what, params)?;
+    let paths = skel
+        .routes
+        .iter()
+        .map(|route| {
+            let chain = skeleton::paths::chain(&skel.graph, route);
+            let pts = skeleton::paths::resample(&chain, params.samples, params.path_smoothing);
+            let points = pts
+                .iter()
+                .map(|&q| {
+                    let r = skeleton::paths::radius_at(&skel.ft, &skel.inside, q[0], q[1]);
+                    let m = skel.to_model(q);
+                    PathPoint {
+                        x: m[0],
+                        y: m[1],
+                        r,
+                    }
+                })
+                .collect();
+            ModelPath { points }
+        })
+        .collect();
+    let outline = skeleton::contour::simplify_outline(
+        &skel.borders.outer,
+        params.outline_tolerance,
+        0.5,
+    )
+    .into_iter()
+    .map(|q| skel.to_model(q))
+    .collect();
+    let (width, height) = skel.bbox_size();
+    let mut notes = skel.notes.clone();
+    notes.push(format!(
+        "skeleton: {} end points, {} junctions, {} paths kept",
+        skel.graph.ends().len(),
+        skel.graph
+            .nodes
+            .iter()
+            .filter(|n| n.kind == skeleton::graph::NodeKind::Junction)
+            .count(),
+        skel.routes.len()
+    ));
+    let model = ShapeModel {
+        format_version: MODEL_FORMAT_VERSION,
+        name: name.to_string(),
+        source: source.to_string(),
+        width,
+        height,
+        paths,
+        outline,
+        notes,
+    };
+    Ok((model, skel))
+}
+
+/// Builds a model from an image: a filled mask, or a line drawing (thin dark outlines on a
+/// light ground, like the ETHZ hand-drawn models) whose open ends are joined and whose
+/// enclosed regions are filled. `notes` say which it was and what was done.
+pub fn build_from_image(
+    img: &DynamicImage,
+    name: &str,
+    source: &str,
+    params: &ModelParams,
+) -> Result<ShapeModel> {
+    Ok(build_image_with_skeleton(img, name, source, params)?.0)
+}
+
+/// Like [`build_from_image`], also returning the skeleton.
+pub fn build_image_with_skeleton(
+    img: &DynamicImage,
+    name: &str,
+    source: &str,
+    params: &ModelParams,
+) -> Result<(ShapeModel, Skeleton)> {
+    let what = if source.is_empty() { name } else { source };
+    let (mask, mut notes) = skeleton::drawing::to_mask(&img.to_luma8(), params, what)?;
+    let (mut model, skel) = build_with_skeleton(&mask, name, source, params)?;
+    notes.append(&mut model.notes);
+    model.notes = notes;
+    Ok((model, skel))
+}
+
+/// The mask of a built-in silhouette ([`Shape::builtin`]), `params.builtin_height` pixels
+/// per unit of shape height (the silhouettes are about one unit tall).
+pub fn builtin_mask(name: &str, params: &ModelParams) -> Result<GrayImage> {
+    let shape = Shape::builtin(name).ok_or_else(|| {
+        Error::input(
+            format!("built-in shape `{name}`"),
+            format!("unknown; built-in shapes: {}", Shape::BUILTIN.join(", ")),
+        )
+    })?;
+    Ok(rasterize(&shape, params.builtin_height))
+}
+
+/// Rasterises a shape (unit coordinates, about `[-0.5, 0.5]` tall) at `height` pixels per
+/// unit into a square mask of side `2 * height`, the unit origin at its center.
+pub fn rasterize(shape: &Shape, height: u32) -> GrayImage {
+    let h = height as f64;
+    let side = 2 * height;
+    GrayImage::from_fn(side, side, |x, y| {
+        let u = [(x as f64 + 0.5) / h - 1.0, (y as f64 + 0.5) / h - 1.0];
+        image::Luma([if shape.contains(u) { 255 } else { 0 }])
+    })
+}
+
+/// Builds the model of a built-in silhouette (the project's own drawings, never ETHZ data).
+pub fn build_builtin(name: &str, params: &ModelParams) -> Result<ShapeModel> {
+    let mask = builtin_mask(name, params)?;
+    build_from_mask(&mask, name, &format!("builtin:{name}"), params)
 }
 
 impl ShapeModel {

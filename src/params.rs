@@ -48,8 +48,19 @@ pub struct EdgeParams {
     pub canny_low: Option<f32>,
     /// Canny high threshold on gradient magnitude; `null` = derived from the image.
     pub canny_high: Option<f32>,
+    /// Derived Canny high threshold: this quantile of the gradient magnitudes of the pixels that
+    /// survive non-maximum suppression.
+    pub canny_high_quantile: f32,
+    /// Derived Canny low threshold, as a fraction of the high one.
+    pub canny_low_ratio: f32,
+    /// The derived Canny high threshold is never below this (Sobel magnitude; a clean step of
+    /// `c` gray levels gives about `4 c`).
+    pub canny_min_high: f32,
     /// A given edge-strength map (0..255) is thresholded at this fraction of 255.
     pub edge_map_threshold: f32,
+    /// Hysteresis on a given edge map: weaker pixels down to this fraction of
+    /// `edge_map_threshold` are kept where they connect to a pixel above it.
+    pub edge_map_low_ratio: f32,
 }
 
 impl Default for EdgeParams {
@@ -58,7 +69,11 @@ impl Default for EdgeParams {
             blur_sigma: 1.4,
             canny_low: None,
             canny_high: None,
+            canny_high_quantile: 0.8,
+            canny_low_ratio: 0.4,
+            canny_min_high: 40.0,
             edge_map_threshold: 0.12,
+            edge_map_low_ratio: 0.5,
         }
     }
 }
@@ -80,6 +95,18 @@ pub struct SegmentParams {
     pub em_sigma: f64,
     /// Neighbouring segments closer in angle than this (degrees) and collinear are merged.
     pub merge_angle_deg: f64,
+    /// EM outlier component: a pixel farther than this (pixels) from every segment is
+    /// unexplained (runs of such pixels become new segments).
+    pub em_outlier: f64,
+    /// Segments supported by fewer edge pixels are removed during the EM (their pixels return
+    /// to the neighbouring segments); also the least run of unexplained pixels that becomes a
+    /// new segment.
+    pub min_support: usize,
+    /// Rounds of the extended EM (EM iterations, then split / merge / insert) per chain.
+    pub em_rounds: usize,
+    /// Corner completion: two segment ends move to their lines' crossing when it lies within
+    /// this distance (pixels) of both; 0 = off.
+    pub corner_snap: f64,
 }
 
 impl Default for SegmentParams {
@@ -91,6 +118,10 @@ impl Default for SegmentParams {
             em_iterations: 8,
             em_sigma: 1.0,
             merge_angle_deg: 6.0,
+            em_outlier: 3.0,
+            min_support: 12,
+            em_rounds: 3,
+            corner_snap: 5.0,
         }
     }
 }
@@ -103,6 +134,28 @@ pub struct ModelParams {
     pub dce_vertices: usize,
     /// N: equidistant sample points per skeleton path (the paper uses 50).
     pub samples: usize,
+    /// DCE keeps deleting vertices, below `dce_vertices`, while the least relevance
+    /// K = beta*l1*l2/(l1+l2) (lengths relative to the perimeter) is below this.
+    pub dce_min_relevance: f64,
+    /// A terminal skeleton branch shorter than this times its junction's radius is a
+    /// ligature and is removed (a rectangle's corner branches: sqrt 2).
+    pub ligature_ratio: f64,
+    /// Holes smaller than this fraction of the shape's area are filled.
+    pub hole_min_fraction: f64,
+    /// A shape whose largest inscribed disk covers at least this fraction of it is
+    /// degenerate (disk-like: the skeleton collapses to a point) and gets no model.
+    pub degenerate_disk_fraction: f64,
+    /// Path points are smoothed over this many skeleton pixels either side before resampling.
+    pub path_smoothing: usize,
+    /// Outline polygon: Douglas-Peucker tolerance (pixels).
+    pub outline_tolerance: f64,
+    /// An image whose ink is nowhere thicker than this (pixels from its middle to its edge)
+    /// is a line drawing (outline) rather than a filled mask.
+    pub line_max_width: f64,
+    /// Line drawings: open line ends closer than this (pixels) are joined.
+    pub join_gap: f64,
+    /// Built-in silhouettes are rasterised this many pixels tall.
+    pub builtin_height: u32,
 }
 
 impl Default for ModelParams {
@@ -110,6 +163,15 @@ impl Default for ModelParams {
         ModelParams {
             dce_vertices: 12,
             samples: 50,
+            dce_min_relevance: 0.005,
+            ligature_ratio: 1.6,
+            hole_min_fraction: 0.01,
+            degenerate_disk_fraction: 0.9,
+            path_smoothing: 2,
+            outline_tolerance: 1.0,
+            line_max_width: 3.0,
+            join_gap: 30.0,
+            builtin_height: 300,
         }
     }
 }
@@ -379,15 +441,46 @@ impl Params {
             0.0,
             1.0,
         );
+        c.within(
+            "edges.canny_high_quantile",
+            e.canny_high_quantile as f64,
+            0.0,
+            1.0,
+        );
+        c.within("edges.canny_low_ratio", e.canny_low_ratio as f64, 0.0, 1.0);
+        c.non_negative("edges.canny_min_high", e.canny_min_high as f64);
+        c.within(
+            "edges.edge_map_low_ratio",
+            e.edge_map_low_ratio as f64,
+            0.0,
+            1.0,
+        );
         let s = &self.segments;
         c.non_negative("segments.min_length", s.min_length);
         c.at_least("segments.min_chain_pixels", s.min_chain_pixels, 2);
         c.positive("segments.split_tolerance", s.split_tolerance);
         c.positive("segments.em_sigma", s.em_sigma);
         c.within("segments.merge_angle_deg", s.merge_angle_deg, 0.0, 90.0);
+        c.positive("segments.em_outlier", s.em_outlier);
+        c.at_least("segments.em_rounds", s.em_rounds, 1);
+        c.at_least("segments.min_support", s.min_support, 2);
+        c.non_negative("segments.corner_snap", s.corner_snap);
         let m = &self.model;
         c.at_least("model.dce_vertices", m.dce_vertices, 3);
         c.at_least("model.samples", m.samples, 2);
+        c.non_negative("model.dce_min_relevance", m.dce_min_relevance);
+        c.non_negative("model.ligature_ratio", m.ligature_ratio);
+        c.within("model.hole_min_fraction", m.hole_min_fraction, 0.0, 1.0);
+        c.within(
+            "model.degenerate_disk_fraction",
+            m.degenerate_disk_fraction,
+            0.0,
+            1.0,
+        );
+        c.positive("model.outline_tolerance", m.outline_tolerance);
+        c.positive("model.line_max_width", m.line_max_width);
+        c.non_negative("model.join_gap", m.join_gap);
+        c.at_least("model.builtin_height", m.builtin_height as usize, 16);
         let ce = &self.centers;
         c.positive("centers.epsilon", ce.epsilon);
         c.non_negative("centers.t_e", ce.t_e);

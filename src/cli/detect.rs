@@ -14,6 +14,7 @@ use imageproc::drawing::{draw_filled_circle_mut, draw_hollow_circle_mut, draw_li
 use serde::Serialize;
 
 use super::common::ConfigArgs;
+use super::rerun::{RerunArgs, Tee};
 
 /// Output format of `detect`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -43,6 +44,8 @@ pub struct DetectArgs {
     /// Draw segments, center points, the winning walk with its disks and the grouped contour.
     #[arg(long, value_name = "PNG")]
     preview: Option<PathBuf>,
+    #[command(flatten)]
+    rerun: RerunArgs,
 }
 
 /// One detection as printed.
@@ -125,7 +128,11 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
     };
     let pipeline = Pipeline::new(params, models)?;
     let mut keep = Keep::default();
-    let result = pipeline.run(input, &mut keep)?;
+    let name = args.image.as_ref().or(args.edges.as_ref());
+    let name = name.map_or(String::new(), |p| p.display().to_string());
+    let mut viz = args.rerun.start("detect", &name)?;
+    let result = pipeline.run(input, &mut Tee(&mut keep, viz.observer()))?;
+    viz.finish()?;
     let out = Output {
         width: result.width,
         height: result.height,

@@ -1,9 +1,15 @@
 //! The command line: one file per subcommand, all driving the same library core.
 
 mod common;
+mod demo;
 mod detect;
-#[allow(dead_code)] // until detect, replay and node flatten RerunArgs
+mod eval;
+mod model;
+#[cfg(feature = "ros-node")]
+mod node;
+mod replay;
 mod rerun;
+mod segments;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +37,20 @@ enum Command {
     Detect(detect::DetectArgs),
     /// Draw synthetic scenes (the project's own silhouettes in clutter) with their truth.
     Synth(synth::SynthArgs),
+    /// The ETHZ Shape Classes protocol: every class's hand-drawn model on every image;
+    /// detection rate at 0.3/0.4 FPPI, AP, boundary precision/recall, timing.
+    Eval(eval::EvalArgs),
+    /// Build a shape model (DCE-pruned skeleton paths with radii) or show one.
+    Model(model::ModelArgs),
+    /// The front end alone (Sect. 1): edges (Canny or a given edge map), then line segments.
+    Segments(segments::SegmentsArgs),
+    /// Run the method over a rosbag2 MCAP recording and record the results (or make a bag).
+    Replay(replay::ReplayArgs),
+    /// Run the live ROS 2 Jazzy node (`image` in; contours, markers, particles, path out).
+    #[cfg(feature = "ros-node")]
+    Node(node::NodeArgs),
+    /// Replay the bundled recording with the default models into out/ and say how to view it.
+    Demo(demo::DemoArgs),
 }
 
 /// Parses the command line, runs the subcommand, and maps errors to exit code 1.
@@ -45,6 +65,13 @@ pub fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Detect(args) => detect::run(args),
         Command::Synth(args) => synth::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Model(args) => model::run(args),
+        Command::Segments(args) => segments::run(args),
+        Command::Replay(args) => replay::run(args),
+        Command::Demo(args) => demo::run(args),
+        #[cfg(feature = "ros-node")]
+        Command::Node(args) => node::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -14,6 +14,7 @@ use contour_grouping::synth::{Placement, SceneSpec};
 use contour_grouping::{Params, Pipeline, ShapeModel, model};
 
 use super::common::ConfigArgs;
+use super::rerun::RerunArgs;
 
 /// Arguments of `replay`.
 #[derive(Debug, clap::Args)]
@@ -74,6 +75,9 @@ pub struct RunArgs {
     /// Largest image (width * height) decoded; bigger frames are skipped.
     #[arg(long, default_value_t = 16 << 20)]
     pub max_pixels: u64,
+    /// One Rerun recording of all frames (frames then run one at a time, in bag order).
+    #[command(flatten)]
+    pub rerun: RerunArgs,
 }
 
 /// Arguments of `replay make-bag`.
@@ -289,8 +293,17 @@ pub fn replay_with(args: &RunArgs) -> anyhow::Result<ReplaySummary> {
         bar.set_position(p.bytes);
         bar.set_message(format!("{} frames", p.frames));
     };
-    let summary = contour_grouping::replay::replay(&options, &pipeline, &stop, &on_progress)
-        .with_context(|| format!("replaying {}", input.display()))?;
+    let mut viz = args.rerun.start("replay", &input.display().to_string())?;
+    let observer = viz.enabled().then(|| viz.observer());
+    let summary = contour_grouping::replay::replay_observed(
+        &options,
+        &pipeline,
+        &stop,
+        &on_progress,
+        observer,
+    )
+    .with_context(|| format!("replaying {}", input.display()))?;
+    viz.finish()?;
     bar.finish_and_clear();
     Ok(summary)
 }

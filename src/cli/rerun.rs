@@ -8,14 +8,17 @@
 //! Usage in a subcommand:
 //! ```ignore
 //! let mut viz = args.rerun.start("detect", &name)?;
-//! viz.set_stamp(header_ns); // optional, per frame
-//! let result = pipeline.run(input, viz.observer())?;
+//! viz.observer().set_stamp(header_ns); // optional, per frame
+//! let result = pipeline.run(input, viz.observer())?; // or &mut Tee(&mut other, viz.observer())
 //! viz.finish()?;
 //! ```
 
 use std::path::PathBuf;
 
-use contour_grouping::grouping::{NoObserver, Observer};
+use contour_grouping::Detection;
+use contour_grouping::grouping::{NoObserver, Observer, StepView};
+use contour_grouping::segments::Segment;
+use image::GrayImage;
 
 /// Where to send the Rerun recording of the run (any combination; none = no logging).
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -91,8 +94,8 @@ impl Session {
         false
     }
 
-    /// The observer to pass to `Pipeline::run`.
-    pub fn observer(&mut self) -> &mut dyn Observer {
+    /// The observer to pass to `Pipeline::run` (`Send`, for a worker thread).
+    pub fn observer(&mut self) -> &mut (dyn Observer + Send) {
         #[cfg(feature = "viz")]
         if let Some(obs) = self.observer.as_mut() {
             return obs;
@@ -100,33 +103,57 @@ impl Session {
         &mut self.off
     }
 
-    /// Sets the `stamp` timeline (ns since the Unix epoch, e.g. the image header's) for the
-    /// next frame; a no-op when off.
-    #[cfg_attr(not(feature = "viz"), allow(unused_variables))]
-    pub fn set_stamp(&mut self, nanos_since_epoch: i64) {
-        #[cfg(feature = "viz")]
-        if let Some(obs) = self.observer.as_mut() {
-            obs.set_stamp(nanos_since_epoch);
-        }
-    }
-
-    /// Filter steps logged so far (0 when off).
-    pub fn steps_logged(&self) -> usize {
-        #[cfg(feature = "viz")]
-        return self.observer.as_ref().map_or(0, |o| o.steps_logged());
-        #[cfg(not(feature = "viz"))]
-        0
-    }
-
     /// Flushes the recording and reports the first logging error; call once, at the end.
     pub fn finish(self) -> anyhow::Result<()> {
         #[cfg(feature = "viz")]
         if let Some(obs) = self.observer {
-            let steps = obs.steps_logged();
+            let (frames, steps) = (obs.frames_logged(), obs.steps_logged());
             obs.finish()?;
-            tracing::info!("rerun: recording closed after {steps} filter steps");
+            tracing::info!("rerun: recorded {frames} frames, {steps} filter steps");
         }
         Ok(())
+    }
+}
+
+/// Two observers that both see every call, the first first (e.g. `detect`'s preview and
+/// the Rerun session).
+pub struct Tee<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
+
+impl Observer for Tee<'_> {
+    fn set_stamp(&mut self, nanos_since_epoch: i64) {
+        self.0.set_stamp(nanos_since_epoch);
+        self.1.set_stamp(nanos_since_epoch);
+    }
+    fn frame(&mut self, width: u32, height: u32, image: Option<&GrayImage>) {
+        self.0.frame(width, height, image);
+        self.1.frame(width, height, image);
+    }
+    fn edges(&mut self, edges: &GrayImage) {
+        self.0.edges(edges);
+        self.1.edges(edges);
+    }
+    fn segments(&mut self, segments: &[Segment]) {
+        self.0.segments(segments);
+        self.1.segments(segments);
+    }
+    fn centers(&mut self, centers: &[[f64; 3]]) {
+        self.0.centers(centers);
+        self.1.centers(centers);
+    }
+    fn placed_path(&mut self, model: &str, path: usize, start: usize, points: &[[f64; 3]]) {
+        self.0.placed_path(model, path, start, points);
+        self.1.placed_path(model, path, start, points);
+    }
+    fn wants_particles(&self) -> bool {
+        self.0.wants_particles() || self.1.wants_particles()
+    }
+    fn step(&mut self, step: &StepView<'_>) {
+        self.0.step(step);
+        self.1.step(step);
+    }
+    fn detections(&mut self, detections: &[Detection]) {
+        self.0.detections(detections);
+        self.1.detections(detections);
     }
 }
 
@@ -194,9 +221,9 @@ mod tests {
     fn no_flags_is_off_and_free() {
         let mut s = RerunArgs::default().start("detect", "x").unwrap();
         assert!(!s.enabled());
-        s.set_stamp(5);
-        assert_eq!(s.steps_logged(), 0);
-        let _: &mut dyn Observer = s.observer();
+        let obs = s.observer();
+        obs.set_stamp(5);
+        assert!(!obs.wants_particles(), "off costs nothing");
         s.finish().unwrap();
     }
 

@@ -45,6 +45,26 @@ pub struct PairResult {
     pub ms: f64,
 }
 
+/// Builds each class's model from its hand drawing (`models/<class>.tif`, a 1-bit line
+/// drawing) with [`crate::model::build_from_image`].
+pub fn build_models(
+    dataset: &Dataset,
+    classes: &[Class],
+    params: &Params,
+) -> Result<Vec<ClassModel>> {
+    classes
+        .iter()
+        .map(|&class| {
+            let path = dataset.model_path(class);
+            let drawing = image::DynamicImage::ImageLuma8(crate::edges::load_gray(&path)?);
+            let source = path.display().to_string();
+            let model =
+                crate::model::build_from_image(&drawing, class.name(), &source, &params.model)?;
+            Ok(ClassModel { class, model })
+        })
+        .collect()
+}
+
 /// Runs every model on every image with `jobs` worker threads.
 ///
 /// Work is handed out image by image (the edge map is read once and all models run on it);

@@ -12,7 +12,7 @@ use image::GrayImage;
 use super::reader::{ChannelInfo, RawMessage, SchemaInfo, TopicInfo};
 use super::rosbag2::{QosProfile, qos_yaml};
 use crate::error::{Error, Result};
-use crate::grouping::{FrameInput, NoObserver, Pipeline};
+use crate::grouping::{FrameInput, NoObserver, Observer, Pipeline};
 use crate::interfaces::{
     self, CompressedImage, ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle,
     RosMessage,
@@ -217,9 +217,20 @@ pub fn process_frame(
     message: &RawMessage,
     settings: &FrameSettings,
 ) -> std::result::Result<FrameOutput, Skip> {
+    process_frame_observed(pipeline, message, settings, &mut NoObserver)
+}
+
+/// [`process_frame`] with an observer (e.g. the Rerun timeline), given the header stamp.
+pub fn process_frame_observed(
+    pipeline: &Pipeline,
+    message: &RawMessage,
+    settings: &FrameSettings,
+    observer: &mut dyn Observer,
+) -> std::result::Result<FrameOutput, Skip> {
     let (header, gray) = decode_frame(message, settings.limits)?;
+    observer.set_stamp(header.stamp.as_nanos());
     let result = pipeline
-        .run(FrameInput::Image(&gray), &mut NoObserver)
+        .run(FrameInput::Image(&gray), observer)
         .map_err(|e| Skip::new("pipeline error", e))?;
     let contours = ContourArray::from_result(&header, &result);
     let markers = interfaces::frame_markers(&header, &result, &settings.style);

@@ -17,5 +17,5 @@ pub mod writer;
 
 pub use messages::{FrameOutput, FrameSettings, ResultTopics, Skip};
 pub use reader::{BagReader, ChannelInfo, Event, Problem, RawMessage, SchemaInfo, TopicInfo};
-pub use run::{Progress, ReplayOptions, ReplaySummary, replay};
+pub use run::{Progress, ReplayOptions, ReplaySummary, replay, replay_observed};
 pub use writer::{BagWriter, Layout, Recorded};

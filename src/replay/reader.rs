@@ -357,8 +357,14 @@ impl BagReader {
             }
             if self.current.is_none() {
                 let path = self.files.pop_front()?;
+                // The summary's schemas and channels (when the file has them) link messages
+                // whose channel record was in a chunk lost to damage.
+                let linker = match summary_linker(&path) {
+                    Ok(l) => l.unwrap_or_default(),
+                    Err(e) => return Some(Err(e)),
+                };
                 match Framer::open(&path) {
-                    Ok(framer) => self.current = Some((framer, Linker::default())),
+                    Ok(framer) => self.current = Some((framer, linker)),
                     Err(e) => return Some(Err(e)),
                 }
             }
@@ -485,8 +491,8 @@ pub struct TopicInfo {
 pub fn survey(files: &[PathBuf]) -> Result<Vec<TopicInfo>> {
     let mut topics = std::collections::BTreeSet::new();
     for path in files {
-        let infos = match summary_channels(path)? {
-            Some(infos) => infos,
+        let infos = match summary_linker(path)? {
+            Some(linker) => linker.channels.into_values().collect(),
             None => scan_channels(path)?,
         };
         for c in infos {
@@ -500,8 +506,8 @@ pub fn survey(files: &[PathBuf]) -> Result<Vec<TopicInfo>> {
     Ok(topics.into_iter().collect())
 }
 
-/// The channels listed in the summary section, or `None` without a usable one.
-fn summary_channels(path: &Path) -> Result<Option<Vec<Arc<ChannelInfo>>>> {
+/// The schemas and channels of the summary section, or `None` without a usable one.
+fn summary_linker(path: &Path) -> Result<Option<Linker>> {
     let mut framer = Framer::open(path)?;
     // Footer record (1 + 8 + 20 bytes) and the closing magic (8 bytes).
     const TAIL: u64 = 9 + 20 + 8;
@@ -540,7 +546,9 @@ fn summary_channels(path: &Path) -> Result<Option<Vec<Arc<ChannelInfo>>>> {
     if linker.channels.is_empty() {
         return Ok(None);
     }
-    Ok(Some(linker.channels.into_values().collect()))
+    // Problems found in the summary are found again in the data section and reported there.
+    linker.dead_channels.clear();
+    Ok(Some(linker))
 }
 
 /// Every channel defined anywhere in the readable part of the file.

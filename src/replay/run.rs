@@ -19,7 +19,7 @@ use super::reader::{BagReader, ChannelInfo, Event, RawMessage, survey};
 use super::rosbag2::bag_files;
 use super::writer::{BagWriter, Layout, Recorded};
 use crate::error::{Error, Result};
-use crate::grouping::Pipeline;
+use crate::grouping::{Observer, Pipeline};
 
 /// Items in flight per worker: enough to keep every worker busy while the writer catches up.
 const QUEUE_PER_JOB: usize = 4;
@@ -110,6 +110,19 @@ pub fn replay(
     stop: &AtomicBool,
     on_progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<ReplaySummary> {
+    replay_observed(options, pipeline, stop, on_progress, None)
+}
+
+/// [`replay`] with an observer of every frame, in bag order and with its header stamp (one
+/// worker then runs the pipeline, whatever `options.jobs` says, so the frames reach the
+/// observer in order).
+pub fn replay_observed(
+    options: &ReplayOptions,
+    pipeline: &Pipeline,
+    stop: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+    observer: Option<&mut (dyn Observer + Send)>,
+) -> Result<ReplaySummary> {
     let start = Instant::now();
     let files = bag_files(&options.input)?;
     let found = survey(&files)?;
@@ -123,7 +136,9 @@ pub fn replay(
     }
     let reader = BagReader::new(files)?;
     let total_bytes = reader.total_bytes();
-    let jobs = options.jobs.max(1);
+    let observed = observer.is_some();
+    let observer = Mutex::new(observer);
+    let jobs = if observed { 1 } else { options.jobs.max(1) };
     let (item_tx, item_rx) = sync_channel::<Item>(jobs * QUEUE_PER_JOB);
     let (job_tx, job_rx) = sync_channel::<Job>(jobs * QUEUE_PER_JOB);
     let job_rx = Mutex::new(job_rx);
@@ -146,6 +161,7 @@ pub fn replay(
     let outcome: Result<()> = std::thread::scope(|scope| {
         let job_rx = &job_rx;
         let settings = &options.frame;
+        let observer = &observer;
         for _ in 0..jobs {
             scope.spawn(move || {
                 loop {
@@ -155,7 +171,19 @@ pub fn replay(
                     };
                     // A panic in the engine costs this frame, not the recording.
                     let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        messages::process_frame(pipeline, &job.message, settings)
+                        if !observed {
+                            return messages::process_frame(pipeline, &job.message, settings);
+                        }
+                        let mut guard = observer.lock().unwrap_or_else(|e| e.into_inner());
+                        match guard.as_deref_mut() {
+                            Some(o) => messages::process_frame_observed(
+                                pipeline,
+                                &job.message,
+                                settings,
+                                o,
+                            ),
+                            None => messages::process_frame(pipeline, &job.message, settings),
+                        }
                     }))
                     .unwrap_or_else(|panic| Err(messages::Skip::panic(panic.as_ref())));
                     let _ = job.reply.send(out);

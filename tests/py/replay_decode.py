@@ -3,15 +3,22 @@
 the Rust tests compare with the engine's own results.
 
 Usage: replay_decode.py FILE.mcap  ->  JSON on stdout:
+Floats of our messages are given as their IEEE bit patterns, so comparisons are exact.
   {"profile", "library", "statistics": {...}, "channels": [{topic, schema, encoding, metadata,
    count}], "messages": {topic: [decoded summary per message, in file order]}}
 """
 
 import json
+import struct
 import sys
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+
+
+def bits(x):
+    """A float64 as its IEEE bit pattern (exact through JSON)."""
+    return struct.unpack("<Q", struct.pack("<d", x))[0]
 
 
 def stamp(header):
@@ -29,10 +36,13 @@ def summarise(schema_name, msg, log_time, publish_time):
         out["detections"] = [
             {
                 "model": d.model,
-                "score": d.score,
-                "bbox": list(d.bbox),
-                "segments": [[list(s.a), list(s.b), s.support, s.strength] for s in d.segments],
-                "skeleton": [[p.x, p.y, p.r] for p in d.skeleton],
+                "score": bits(d.score),
+                "bbox": [bits(v) for v in d.bbox],
+                "segments": [
+                    [[bits(v) for v in s.a], [bits(v) for v in s.b], s.support, bits(s.strength)]
+                    for s in d.segments
+                ],
+                "skeleton": [[bits(p.x), bits(p.y), bits(p.r)] for p in d.skeleton],
             }
             for d in msg.detections
         ]

@@ -1,0 +1,95 @@
+//! `contour_grouping eval`: the ETHZ Shape Classes protocol with the hand-drawn models
+//! (every class's model on every image; DR at 0.3/0.4 FPPI, AP, boundary P/R, timing).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use contour_grouping::eval::{self, Class, Dataset};
+
+use super::common::ConfigArgs;
+
+/// Arguments of `eval`.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// The ETHZ Shape Classes folder (class folders and `models/`).
+    #[arg(long, env = "CG_ETHZ", value_name = "DIR")]
+    dataset: PathBuf,
+    /// Models to run, comma-separated (default: all five). The images of every class are
+    /// still searched.
+    #[arg(long, value_delimiter = ',', value_name = "CLASS,...")]
+    classes: Vec<String>,
+    /// Worker threads (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Keep only the first N images (by name) of each class, for quick tuning runs.
+    #[arg(long, alias = "limit", value_name = "N")]
+    images_per_class: Option<usize>,
+    /// Write every detection and the per-class metrics here (JSON).
+    #[arg(long, value_name = "RESULTS.json")]
+    out: Option<PathBuf>,
+    /// Fail (exit 1) if the mean detection rate at 0.4 FPPI (IoU 0.5) is below this.
+    #[arg(long, value_name = "X")]
+    min_mean_dr: Option<f64>,
+    #[command(flatten)]
+    config: ConfigArgs,
+}
+
+/// Runs the evaluation, prints the table, writes the results, checks the floor.
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    let params = args.config.load()?;
+    let mut dataset = Dataset::open(&args.dataset)
+        .with_context(|| format!("reading the dataset at {}", args.dataset.display()))?;
+    if let Some(n) = args.images_per_class {
+        if n == 0 {
+            bail!("--images-per-class must be at least 1");
+        }
+        dataset.truncate_per_class(n);
+    }
+    let classes = if args.classes.is_empty() {
+        Class::ALL.to_vec()
+    } else {
+        args.classes
+            .iter()
+            .map(|c| Class::parse(c))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 {
+        bail!("--jobs must be at least 1");
+    }
+    let models = eval::build_models(&dataset, &classes, &params)?;
+    tracing::info!(
+        images = dataset.images.len(),
+        models = models.len(),
+        jobs,
+        "running every model on every image"
+    );
+    let bar = indicatif::ProgressBar::new(dataset.images.len() as u64);
+    let start = std::time::Instant::now();
+    let pairs = eval::run_all(&dataset, &models, &params, jobs, &|done, _| {
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let report = eval::report::evaluate(&dataset, &pairs, &classes)?;
+    print!("{}", report.table());
+    println!("wall time {wall:.1} s with {jobs} job(s)");
+    if let Some(path) = &args.out {
+        let text = serde_json::to_string_pretty(&report)?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(floor) = args.min_mean_dr {
+        let got = report.mean.dr_at_0_4_fppi;
+        if got < floor {
+            bail!(
+                "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
+                 (the floor in tests/ethz_floor.json)"
+            );
+        }
+        println!("mean DR@0.4 FPPI {got:.3} >= floor {floor:.3}");
+    }
+    Ok(())
+}

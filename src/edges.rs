@@ -1,0 +1,392 @@
+//! The gray-level edge image of Sect. 1: Canny edges of a photograph, or a given edge-strength
+//! map (the Berkeley boundary maps shipped with ETHZ, `*_edges.tif`) thresholded and thinned.
+//!
+//! Both paths end in the same [`EdgeMap`]: a one-pixel-thin binary edge image plus a strength
+//! in `0..1` per pixel, which is all the line fitting of [`crate::segments`] reads.
+
+use std::path::Path;
+
+use image::{GrayImage, Luma};
+
+use crate::error::{Error, Result};
+use crate::params::EdgeParams;
+
+/// Sobel response of a unit step of 255 gray levels: the strength of a Canny edge is its
+/// gradient magnitude divided by this, i.e. roughly its contrast as a fraction of full range.
+const SOBEL_FULL_STEP: f32 = 4.0 * 255.0;
+
+/// A one-pixel-thin edge image with a strength per pixel.
+///
+/// `binary` is 255 on edge pixels and 0 elsewhere; edges are thin in the 8-connected sense (no
+/// pixel can be removed without breaking a line). `strength` is row-major (`y * width + x`),
+/// `0..1`, and defined for every pixel (also off the edges): for Canny it is the Sobel gradient
+/// magnitude over the response of a full-range step, for a given map the map's value over 255.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeMap {
+    pub binary: GrayImage,
+    pub strength: Vec<f32>,
+}
+
+impl EdgeMap {
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.binary.width()
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.binary.height()
+    }
+
+    /// Whether `(x, y)` is an edge pixel.
+    pub fn is_edge(&self, x: u32, y: u32) -> bool {
+        self.binary.get_pixel(x, y).0[0] > 0
+    }
+
+    /// Strength (0..1) at `(x, y)`.
+    pub fn strength_at(&self, x: u32, y: u32) -> f32 {
+        self.strength[(y * self.width() + x) as usize]
+    }
+
+    /// Number of edge pixels.
+    pub fn edge_pixels(&self) -> usize {
+        self.binary.as_raw().iter().filter(|&&v| v > 0).count()
+    }
+}
+
+/// Reads any image the `image` crate decodes (PNG, JPEG, TIFF incl. PackBits, big-endian and
+/// 1-bit, BMP, PNM) as 8-bit gray: 16-bit samples are scaled to 8 bits, colour becomes luma,
+/// alpha is dropped. An unreadable file or an image without pixels is an error naming the file.
+pub fn load_gray(path: &Path) -> Result<GrayImage> {
+    let what = path.display().to_string();
+    let reader = image::ImageReader::open(path).map_err(|e| Error::io(path, e))?;
+    let reader = reader
+        .with_guessed_format()
+        .map_err(|e| Error::io(path, e))?;
+    let img = reader.decode().map_err(|e| Error::image(&what, e))?;
+    if img.width() == 0 || img.height() == 0 {
+        return Err(Error::image(
+            what,
+            format!("{}x{} has no pixels", img.width(), img.height()),
+        ));
+    }
+    Ok(img.to_luma8())
+}
+
+fn check_size(img: &GrayImage, what: &str) -> Result<()> {
+    if img.width() == 0 || img.height() == 0 {
+        return Err(Error::image(
+            what,
+            format!("{}x{} has no pixels", img.width(), img.height()),
+        ));
+    }
+    Ok(())
+}
+
+/// Sect. 1: Canny edges of a gray image.
+///
+/// Gaussian smoothing (`blur_sigma`, imageproc), Sobel gradients, non-maximum suppression along
+/// the quantised gradient direction, hysteresis with 8-connectivity. Thresholds are
+/// `canny_low`/`canny_high` when given, else derived from the image: the high threshold is the
+/// `canny_high_quantile` of the gradient magnitudes of the pixels that survive non-maximum
+/// suppression (never below `canny_min_high`), the low one `canny_low_ratio` of it.
+///
+/// Departs from `imageproc::edges::canny` (whose sigma is fixed at 1.4 and which returns no
+/// gradient) because the segments need the strength and the thresholds need the gradient.
+pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
+    check_size(img, "input")?;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let blurred;
+    let src = if p.blur_sigma > 0.0 {
+        blurred = imageproc::filter::gaussian_blur_f32(img, p.blur_sigma);
+        &blurred
+    } else {
+        img
+    };
+    let (gx, gy, mag) = sobel(src.as_raw(), w, h);
+    let nms = non_maximum_suppression(&gx, &gy, &mag, w, h);
+    let (low, high) = canny_thresholds(&nms, p);
+    let binary = hysteresis(&nms, w, h, low, high);
+    let strength = mag.iter().map(|m| (m / SOBEL_FULL_STEP).min(1.0)).collect();
+    Ok(EdgeMap { binary, strength })
+}
+
+/// Sect. 1 with a given edge-strength map (e.g. the Berkeley `*_edges.tif` of ETHZ): values
+/// are strengths `0..255`. Pixels at or above `edge_map_threshold * 255` seed edges, which grow
+/// through 8-connected pixels at or above `edge_map_low_ratio` of that (hysteresis); the result
+/// is thinned to one pixel (Zhang-Suen).
+pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
+    check_size(map, "edge map")?;
+    let (w, h) = (map.width() as usize, map.height() as usize);
+    let strength: Vec<f32> = map.as_raw().iter().map(|&v| v as f32 / 255.0).collect();
+    let high = p.edge_map_threshold;
+    let low = high * p.edge_map_low_ratio;
+    let mut binary = hysteresis(&strength, w, h, low, high);
+    zhang_suen_thin(&mut binary);
+    Ok(EdgeMap { binary, strength })
+}
+
+/// Sobel gradients and magnitude of an 8-bit image (borders replicated).
+fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let mut gx = vec![0f32; w * h];
+    let mut gy = vec![0f32; w * h];
+    let mut mag = vec![0f32; w * h];
+    for y in 0..h {
+        let ym = y.saturating_sub(1) * w;
+        let y0 = y * w;
+        let yp = (y + 1).min(h - 1) * w;
+        for x in 0..w {
+            let xm = x.saturating_sub(1);
+            let xp = (x + 1).min(w - 1);
+            let v = |r: usize, c: usize| src[r + c] as f32;
+            let dx = (v(ym, xp) + 2.0 * v(y0, xp) + v(yp, xp))
+                - (v(ym, xm) + 2.0 * v(y0, xm) + v(yp, xm));
+            let dy =
+                (v(yp, xm) + 2.0 * v(yp, x) + v(yp, xp)) - (v(ym, xm) + 2.0 * v(ym, x) + v(ym, xp));
+            let i = y0 + x;
+            gx[i] = dx;
+            gy[i] = dy;
+            mag[i] = dx.hypot(dy);
+        }
+    }
+    (gx, gy, mag)
+}
+
+/// Keeps a pixel's magnitude where it is a maximum across the edge (along the gradient,
+/// quantised to 4 directions), 0 elsewhere. Ties: strictly greater than the "before"
+/// neighbour, so a plateau two pixels wide keeps one.
+fn non_maximum_suppression(gx: &[f32], gy: &[f32], mag: &[f32], w: usize, h: usize) -> Vec<f32> {
+    // tan(22.5 degrees)
+    const T: f32 = 0.414_213_57;
+    let mut out = vec![0f32; w * h];
+    if w < 3 || h < 3 {
+        return out;
+    }
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let i = y * w + x;
+            let m = mag[i];
+            if m <= 0.0 {
+                continue;
+            }
+            let (ax, ay) = (gx[i].abs(), gy[i].abs());
+            let (before, after) = if ay <= T * ax {
+                (i - 1, i + 1)
+            } else if ax <= T * ay {
+                (i - w, i + w)
+            } else if (gx[i] > 0.0) == (gy[i] > 0.0) {
+                (i - w - 1, i + w + 1)
+            } else {
+                (i - w + 1, i + w - 1)
+            };
+            if m > mag[before] && m >= mag[after] {
+                out[i] = m;
+            }
+        }
+    }
+    out
+}
+
+/// Canny thresholds (gradient-magnitude units): given, or from the image's statistics.
+fn canny_thresholds(nms: &[f32], p: &EdgeParams) -> (f32, f32) {
+    let high = p.canny_high.unwrap_or_else(|| {
+        let mut m: Vec<f32> = nms.iter().copied().filter(|&v| v > 0.0).collect();
+        let q = if m.is_empty() {
+            0.0
+        } else {
+            let k = ((m.len() - 1) as f32 * p.canny_high_quantile).round() as usize;
+            *m.select_nth_unstable_by(k, f32::total_cmp).1
+        };
+        q.max(p.canny_min_high)
+    });
+    let low = p.canny_low.unwrap_or(high * p.canny_low_ratio).min(high);
+    (low, high)
+}
+
+/// Hysteresis: pixels `>= high` seed edges that grow through 8-connected pixels `>= low`
+/// (`low > 0` always, so a zero value is never an edge).
+fn hysteresis(values: &[f32], w: usize, h: usize, low: f32, high: f32) -> GrayImage {
+    let low = low.max(f32::MIN_POSITIVE);
+    let high = high.max(low);
+    let mut out = vec![0u8; w * h];
+    let mut stack = Vec::new();
+    for start in 0..w * h {
+        if values[start] < high || out[start] != 0 {
+            continue;
+        }
+        out[start] = 255;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for nx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                    let j = ny * w + nx;
+                    if out[j] == 0 && values[j] >= low {
+                        out[j] = 255;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+    }
+    GrayImage::from_raw(w as u32, h as u32, out).expect("buffer of w*h")
+}
+
+/// Zhang & Suen (1984) thinning of a binary image (non-zero = foreground), in place: two
+/// alternating sub-iterations remove boundary pixels that are neither end points nor
+/// connecting, until none is removed. Only pixels of the current boundary are revisited.
+fn zhang_suen_thin(img: &mut GrayImage) {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    // Padded copy: one pixel of background on every side, 0/1 values.
+    let pw = w + 2;
+    let mut px = vec![0u8; pw * (h + 2)];
+    for y in 0..h {
+        for x in 0..w {
+            px[(y + 1) * pw + x + 1] = (img.as_raw()[y * w + x] > 0) as u8;
+        }
+    }
+    let mut candidates: Vec<usize> = (0..px.len()).filter(|&i| px[i] == 1).collect();
+    let mut remove = Vec::new();
+    loop {
+        let mut changed = false;
+        for step in 0..2 {
+            remove.clear();
+            for &i in &candidates {
+                if px[i] == 1 && zhang_suen_removable(&px, i, pw, step) {
+                    remove.push(i);
+                }
+            }
+            for &i in &remove {
+                px[i] = 0;
+            }
+            changed |= !remove.is_empty();
+        }
+        if !changed {
+            break;
+        }
+        // Only pixels touching the background can be removed next.
+        candidates
+            .retain(|&i| px[i] == 1 && [i - 1, i + 1, i - pw, i + pw].iter().any(|&j| px[j] == 0));
+    }
+    for y in 0..h {
+        for x in 0..w {
+            img.put_pixel(x as u32, y as u32, Luma([px[(y + 1) * pw + x + 1] * 255]));
+        }
+    }
+}
+
+/// The Zhang-Suen deletion test of pixel `i` in sub-iteration `step` (0 or 1).
+fn zhang_suen_removable(px: &[u8], i: usize, pw: usize, step: usize) -> bool {
+    // P2..P9 clockwise from north.
+    let n = [
+        px[i - pw],
+        px[i - pw + 1],
+        px[i + 1],
+        px[i + pw + 1],
+        px[i + pw],
+        px[i + pw - 1],
+        px[i - 1],
+        px[i - pw - 1],
+    ];
+    let b: u8 = n.iter().sum();
+    if !(2..=6).contains(&b) {
+        return false;
+    }
+    let a = (0..8).filter(|&k| n[k] == 0 && n[(k + 1) % 8] == 1).count();
+    if a != 1 {
+        return false;
+    }
+    let (p2, p4, p6, p8) = (n[0], n[2], n[4], n[6]);
+    if step == 0 {
+        p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0
+    } else {
+        p2 * p4 * p8 == 0 && p2 * p6 * p8 == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(w: u32, h: u32, x0: u32, y0: u32, x1: u32, y1: u32) -> GrayImage {
+        GrayImage::from_fn(w, h, |x, y| {
+            let inside = (x0..x1).contains(&x) && (y0..y1).contains(&y);
+            Luma([if inside { 200 } else { 50 }])
+        })
+    }
+
+    #[test]
+    fn canny_finds_the_square_outline_once() {
+        let img = square(60, 50, 15, 10, 45, 40);
+        let e = from_image(&img, &EdgeParams::default()).unwrap();
+        // Every edge pixel lies within one pixel of the square's border.
+        for (x, y, v) in e.binary.enumerate_pixels() {
+            if v.0[0] == 0 {
+                continue;
+            }
+            let (xf, yf) = (x as f64, y as f64);
+            let d = [
+                (xf - 14.5).abs(),
+                (xf - 44.5).abs(),
+                (yf - 9.5).abs(),
+                (yf - 39.5).abs(),
+            ];
+            let near = (d[0] <= 1.0 || d[1] <= 1.0) && (9.0..=40.0).contains(&yf)
+                || (d[2] <= 1.0 || d[3] <= 1.0) && (14.0..=45.0).contains(&xf);
+            assert!(near, "stray edge pixel ({x}, {y})");
+        }
+        // One pixel per row on the left side (thin), none missing along the side.
+        for y in 14..36 {
+            let row = (10..20).filter(|&x| e.is_edge(x, y)).count();
+            assert_eq!(row, 1, "row {y}");
+        }
+        let s = e.strength_at(15, 25).max(e.strength_at(14, 25));
+        assert!(s > 0.1 && s <= 1.0, "strength {s}");
+    }
+
+    #[test]
+    fn flat_image_has_no_edges() {
+        let img = GrayImage::from_pixel(40, 30, Luma([90]));
+        let e = from_image(&img, &EdgeParams::default()).unwrap();
+        assert_eq!(e.edge_pixels(), 0);
+    }
+
+    #[test]
+    fn empty_images_are_errors() {
+        let err = from_image(&GrayImage::new(0, 5), &EdgeParams::default()).unwrap_err();
+        assert!(err.to_string().contains("no pixels"), "{err}");
+        let err = from_edge_map(&GrayImage::new(5, 0), &EdgeParams::default()).unwrap_err();
+        assert!(err.to_string().contains("edge map"), "{err}");
+    }
+
+    #[test]
+    fn edge_map_is_thresholded_and_thinned() {
+        // A 3-pixel-wide vertical ridge of strength 200 with a weak tail of 40 below it, and an
+        // isolated weak blob that must not survive hysteresis.
+        let mut map = GrayImage::new(30, 40);
+        for y in 5..25 {
+            for x in 9..12 {
+                map.put_pixel(x, y, Luma([200]));
+            }
+        }
+        for y in 25..32 {
+            map.put_pixel(10, y, Luma([25]));
+        }
+        for y in 5..10 {
+            map.put_pixel(22, y, Luma([25]));
+        }
+        let p = EdgeParams::default();
+        let e = from_edge_map(&map, &p).unwrap();
+        for y in 7..23 {
+            let row: Vec<u32> = (0..30).filter(|&x| e.is_edge(x, y)).collect();
+            assert_eq!(row.len(), 1, "row {y}: {row:?}");
+            assert!((9..12).contains(&row[0]));
+        }
+        assert!(e.is_edge(10, 28), "the weak tail joins through hysteresis");
+        assert!(
+            !(5..10).any(|y| e.is_edge(22, y)),
+            "isolated weak pixels dropped"
+        );
+        assert!((e.strength_at(10, 10) - 200.0 / 255.0).abs() < 1e-6);
+    }
+}

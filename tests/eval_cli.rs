@@ -1,0 +1,95 @@
+//! `contour_grouping eval` end to end on a small slice of ETHZ: the results do not depend on
+//! `--jobs`, the floor check fails with a clear message, bad input is named.
+
+mod common;
+
+use std::process::Command;
+
+fn eval(args: &[&str]) -> std::process::Output {
+    Command::new(common::binary())
+        .arg("eval")
+        .args(args)
+        .output()
+        .expect("run contour_grouping eval")
+}
+
+#[test]
+fn missing_dataset_and_unknown_class_are_named() {
+    let out = eval(&["--dataset", "/nonexistent/ethz"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/nonexistent/ethz"), "{err}");
+
+    let Some(dir) = common::ethz_dir("missing_dataset_and_unknown_class_are_named") else {
+        return;
+    };
+    let out = eval(&["--dataset", dir.to_str().unwrap(), "--classes", "cats"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cats"), "{err}");
+}
+
+/// The results file without its timing fields.
+fn untimed(path: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).expect("results written");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("results are JSON");
+    for key in ["ms_per_pair_median", "ms_per_pair_p95"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    for class in v["classes"].as_array_mut().unwrap() {
+        let class = class.as_object_mut().unwrap();
+        class.remove("ms_median");
+        class.remove("ms_p95");
+    }
+    v
+}
+
+#[test]
+fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
+    let Some(dir) = common::ethz_dir("results_do_not_depend_on_jobs_and_floor_is_enforced") else {
+        return;
+    };
+    let tmp = common::tempdir();
+    let (one, two) = (tmp.path().join("one.json"), tmp.path().join("two.json"));
+    let base = [
+        "--dataset",
+        dir.to_str().unwrap(),
+        "--images-per-class",
+        "1",
+        "--classes",
+        "swans,mugs",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        "--jobs",
+        "1",
+        "--out",
+        one.to_str().unwrap(),
+        "--min-mean-dr",
+        "1.01",
+    ]);
+    let out = eval(&args);
+    // No detection rate reaches 1.01: the floor check must fail, after writing the results.
+    assert!(!out.status.success(), "the 1.01 floor passed");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("below the required 1.010"), "{err}");
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        table.contains("| swans |") && table.contains("| mean |"),
+        "{table}"
+    );
+
+    let mut args = base.to_vec();
+    args.extend(["--jobs", "2", "--out", two.to_str().unwrap()]);
+    let out = eval(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let (a, b) = (untimed(&one), untimed(&two));
+    assert_eq!(a["images"], 5);
+    assert_eq!(a["pairs"], 10);
+    assert_eq!(a, b, "results differ between --jobs 1 and --jobs 2");
+}
