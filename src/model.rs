@@ -91,14 +91,11 @@ pub fn build_with_skeleton(
             ModelPath { points }
         })
         .collect();
-    let outline = skeleton::contour::simplify_outline(
-        &skel.borders.outer,
-        params.outline_tolerance,
-        0.5,
-    )
-    .into_iter()
-    .map(|q| skel.to_model(q))
-    .collect();
+    let outline =
+        skeleton::contour::simplify_outline(&skel.borders.outer, params.outline_tolerance, 0.5)
+            .into_iter()
+            .map(|q| skel.to_model(q))
+            .collect();
     let (width, height) = skel.bbox_size();
     let mut notes = skel.notes.clone();
     notes.push(format!(

@@ -38,7 +38,10 @@ fn assert_ends_on_contour(skel: &Skeleton, what: &str) {
         let p = skel.graph.nodes[n].pixels[0];
         let (x, y) = (p % skel.width, p / skel.width);
         let d = skel.ft.dist(x, y);
-        assert!(d <= 1.5, "{what}: end point ({x},{y}) is {d:.2} px from the contour");
+        assert!(
+            d <= 1.5,
+            "{what}: end point ({x},{y}) is {d:.2} px from the contour"
+        );
     }
 }
 
@@ -53,7 +56,10 @@ fn rectangle_gives_one_path_along_the_long_axis() {
     let path = &m.paths[0].points;
     assert_eq!(path.len(), p.samples);
     let (a, b) = (path[0], path[path.len() - 1]);
-    assert!((a.x - b.x).abs() > 140.0, "path {a:?} -> {b:?} is not along the long side");
+    assert!(
+        (a.x - b.x).abs() > 140.0,
+        "path {a:?} -> {b:?} is not along the long side"
+    );
     for q in path {
         assert!((q.y - 25.5).abs() < 1.5, "point {q:?} is off the axis");
     }
@@ -92,7 +98,12 @@ fn stars_have_one_end_point_per_protrusion() {
         for (inner, phase) in [(0.22, 0.3), (0.25, 1.0)] {
             let mask = rasterize(&star(k, inner, phase), 150);
             let (m, skel) = model::build_with_skeleton(&mask, "star", "test", &p).unwrap();
-            assert_eq!(end_count(&skel), k, "star k={k} inner={inner}: {:?}", m.notes);
+            assert_eq!(
+                end_count(&skel),
+                k,
+                "star k={k} inner={inner}: {:?}",
+                m.notes
+            );
             assert_ends_on_contour(&skel, &format!("star k={k}"));
             // The kept paths reach every end point.
             let mut ends: Vec<(i64, i64)> = m
@@ -113,7 +124,11 @@ fn stars_have_one_end_point_per_protrusion() {
 fn jitter(mask: &GrayImage, p: f64, rng: &mut ChaCha8Rng) -> GrayImage {
     let (w, h) = mask.dimensions();
     let on = |x: i64, y: i64| {
-        x >= 0 && y >= 0 && x < w as i64 && y < h as i64 && mask.get_pixel(x as u32, y as u32).0[0] > 0
+        x >= 0
+            && y >= 0
+            && x < w as i64
+            && y < h as i64
+            && mask.get_pixel(x as u32, y as u32).0[0] > 0
     };
     GrayImage::from_fn(w, h, |x, y| {
         let (xi, yi) = (x as i64, y as i64);
@@ -158,10 +173,14 @@ fn one_pixel_boundary_noise_keeps_the_end_point_count() {
 fn bad_masks_are_named_errors() {
     let p = ModelParams::default();
     let empty = GrayImage::new(30, 20);
-    let err = model::build_from_mask(&empty, "e", "empty.png", &p).unwrap_err().to_string();
+    let err = model::build_from_mask(&empty, "e", "empty.png", &p)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("empty.png") && err.contains("empty"), "{err}");
     let full = GrayImage::from_pixel(30, 20, Luma([255]));
-    let err = model::build_from_mask(&full, "f", "full.png", &p).unwrap_err().to_string();
+    let err = model::build_from_mask(&full, "f", "full.png", &p)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("no background"), "{err}");
     let mut frame = full.clone();
     for y in 5..15 {
@@ -169,7 +188,9 @@ fn bad_masks_are_named_errors() {
             frame.put_pixel(x, y, Luma([0]));
         }
     }
-    let err = model::build_from_mask(&frame, "b", "frame.png", &p).unwrap_err().to_string();
+    let err = model::build_from_mask(&frame, "b", "frame.png", &p)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("all four image borders"), "{err}");
     let none = GrayImage::new(0, 0);
     assert!(model::build_from_mask(&none, "z", "zero.png", &p).is_err());
@@ -183,7 +204,11 @@ fn builtins_build_with_paths_and_outlines() {
         assert!(!m.paths.is_empty(), "{name}");
         assert!(m.outline.len() >= 8, "{name}: outline {}", m.outline.len());
         let h = p.builtin_height as f64;
-        assert!(m.height > 0.5 * h && m.height < 1.2 * h, "{name}: {}", m.height);
+        assert!(
+            m.height > 0.5 * h && m.height < 1.2 * h,
+            "{name}: {}",
+            m.height
+        );
         for path in &m.paths {
             assert_eq!(path.points.len(), p.samples);
             assert!(path.points.iter().all(|q| q.r >= 0.5 && q.r < m.width));

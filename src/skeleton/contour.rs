@@ -174,7 +174,11 @@ pub fn simplify_outline(outer: &[Px], tolerance: f64, offset: f64) -> Vec<[f64; 
     let eps = tolerance.max(1e-6);
     let mut simple = imageproc::geometry::approximate_polygon_dp(&curve[..=far], eps, false);
     simple.pop();
-    simple.extend(imageproc::geometry::approximate_polygon_dp(&curve[far..], eps, false));
+    simple.extend(imageproc::geometry::approximate_polygon_dp(
+        &curve[far..],
+        eps,
+        false,
+    ));
     simple.pop();
     let n = simple.len();
     if n < 3 {
@@ -229,7 +233,10 @@ mod tests {
         let xs: Vec<f64> = outline.iter().map(|p| p[0]).collect();
         let min = xs.iter().cloned().fold(f64::INFINITY, f64::min);
         let max = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        assert!((min - 1.5).abs() < 1e-9 && (max - 8.5).abs() < 1e-9, "{outline:?}");
+        assert!(
+            (min - 1.5).abs() < 1e-9 && (max - 8.5).abs() < 1e-9,
+            "{outline:?}"
+        );
     }
 
     #[test]

@@ -69,7 +69,10 @@ pub fn to_mask(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<(GrayIma
         notes.push(format!(
             "joined {} pair(s) of open line ends, gaps {:?} px",
             joined.len(),
-            joined.iter().map(|g| (g * 10.0).round() / 10.0).collect::<Vec<_>>()
+            joined
+                .iter()
+                .map(|g| (g * 10.0).round() / 10.0)
+                .collect::<Vec<_>>()
         ));
     }
     let (filled, areas) = fill_enclosed(&lines);

@@ -188,14 +188,7 @@ pub fn build(grid: &[bool], w: usize, h: usize) -> Graph {
         }
     };
     for s in 0..nodes.len() {
-        trace_from(
-            s,
-            &nodes,
-            &node_of,
-            &mut used,
-            &mut branches,
-            &mut direct,
-        );
+        trace_from(s, &nodes, &node_of, &mut used, &mut branches, &mut direct);
     }
     // Loops without any node: cut each at one pixel.
     for i in 0..n {
@@ -206,14 +199,7 @@ pub fn build(grid: &[bool], w: usize, h: usize) -> Graph {
                 pixels: vec![i],
             });
             node_of[i] = Some(id);
-            trace_from(
-                id,
-                &nodes,
-                &node_of,
-                &mut used,
-                &mut branches,
-                &mut direct,
-            );
+            trace_from(id, &nodes, &node_of, &mut used, &mut branches, &mut direct);
         }
     }
     Graph {

@@ -37,8 +37,17 @@ pub fn render(skel: &Skeleton, model: &ShapeModel, scale: u32) -> RgbImage {
             paint(&mut img, i, [215, 215, 215]);
         }
     }
-    for p in skel.borders.outer.iter().chain(skel.borders.holes.iter().flatten()) {
-        paint(&mut img, p.1 as usize * skel.width + p.0 as usize, [140, 140, 140]);
+    for p in skel
+        .borders
+        .outer
+        .iter()
+        .chain(skel.borders.holes.iter().flatten())
+    {
+        paint(
+            &mut img,
+            p.1 as usize * skel.width + p.0 as usize,
+            [140, 140, 140],
+        );
     }
     for i in 0..skel.grid.len() {
         if skel.grid[i] {
@@ -50,7 +59,12 @@ pub fn render(skel: &Skeleton, model: &ShapeModel, scale: u32) -> RgbImage {
     let at = |x: f64, y: f64| ((x + 0.5) * s as f64, (y + 0.5) * s as f64);
     for v in &skel.dce_convex {
         let (x, y) = at(v.0 as f64, v.1 as f64);
-        draw_filled_circle_mut(&mut img, (x as i32, y as i32), 2 * s as i32, Rgb([0, 170, 0]));
+        draw_filled_circle_mut(
+            &mut img,
+            (x as i32, y as i32),
+            2 * s as i32,
+            Rgb([0, 170, 0]),
+        );
     }
     for (k, path) in model.paths.iter().enumerate().rev() {
         let c = Rgb(PATH_COLOURS[k % PATH_COLOURS.len()]);
