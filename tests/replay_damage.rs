@@ -20,6 +20,7 @@ use replay_util::{LIMITS, bag, replay, spec, valid_mcap};
 
 const IMAGE_TOPIC: &str = "/camera/image_raw";
 const START_NS: u64 = 1_700_000_000_000_000_000;
+const STEP_NS: u64 = 100_000_000;
 
 /// How the hand-made bag differs from a clean one.
 #[derive(Default)]
@@ -50,16 +51,25 @@ fn hand_bag(path: &Path, frames: usize, chunked: bool, damage: &Damage) {
         .create(file)
         .unwrap();
     let schema = interfaces::Image::schema();
-    let sid = w.add_schema(IMAGE_TYPE, "ros2msg", schema.as_bytes()).unwrap();
-    let cid = w.add_channel(sid, IMAGE_TOPIC, "cdr", &BTreeMap::new()).unwrap();
+    let sid = w
+        .add_schema(IMAGE_TYPE, "ros2msg", schema.as_bytes())
+        .unwrap();
+    let cid = w
+        .add_channel(sid, IMAGE_TOPIC, "cdr", &BTreeMap::new())
+        .unwrap();
     let odd = if damage.odd_channel {
-        let osid = w.add_schema("odd/msg/Thing", "ros2msg", b"int32 x").unwrap();
-        Some(w.add_channel(osid, "/odd", "cdr", &BTreeMap::new()).unwrap())
+        let osid = w
+            .add_schema("odd/msg/Thing", "ros2msg", b"int32 x")
+            .unwrap();
+        Some(
+            w.add_channel(osid, "/odd", "cdr", &BTreeMap::new())
+                .unwrap(),
+        )
     } else {
         None
     };
     for (i, scene) in scenes.iter().enumerate() {
-        let t = START_NS + i as u64 * 100_000_000;
+        let t = START_NS + i as u64 * STEP_NS;
         let header = Header {
             stamp: Time::from_nanos(t as i64),
             frame_id: "camera".into(),
@@ -78,21 +88,24 @@ fn hand_bag(path: &Path, frames: usize, chunked: bool, damage: &Damage) {
         };
         w.write_to_known_channel(&h(cid), &data).unwrap();
         if let Some(o) = odd {
-            w.write_to_known_channel(&h(o), &[0, 1, 0, 0, 7, 0, 0, 0]).unwrap();
+            w.write_to_known_channel(&h(o), &[0, 1, 0, 0, 7, 0, 0, 0])
+                .unwrap();
         }
     }
     w.finish().unwrap();
 }
 
-/// Offsets and lengths of the chunks, from the summary's chunk indexes.
-fn chunks(path: &Path) -> Vec<(u64, u64)> {
+/// Offset and length of the chunk holding frame `i` (from the summary's chunk indexes).
+fn chunk_of_frame(path: &Path, i: usize) -> (u64, u64) {
     let bytes = std::fs::read(path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    summary
+    let t = START_NS + i as u64 * STEP_NS;
+    let c = summary
         .chunk_indexes
         .iter()
-        .map(|c| (c.chunk_start_offset, c.chunk_length))
-        .collect()
+        .find(|c| c.message_start_time == t && c.message_end_time == t)
+        .expect("frame i alone in a chunk");
+    (c.chunk_start_offset, c.chunk_length)
 }
 
 /// The replay library on `input` with no models (the engine's cost is not under test here).
@@ -115,13 +128,23 @@ fn run(input: &Path, output: &Path) -> ReplaySummary {
             },
         },
     };
-    contour_grouping::replay::replay(&options, &pipeline, &AtomicBool::new(false), &|_| {})
-        .unwrap()
+    contour_grouping::replay::replay(&options, &pipeline, &AtomicBool::new(false), &|_| {}).unwrap()
 }
 
-/// Image frames the replay handled (recorded or skipped by the engine), and their results.
+/// Image frames the replay decoded and gave the engine (whatever the engine made of them).
 fn handled(s: &ReplaySummary) -> u64 {
-    s.frames + s.skipped.values().sum::<u64>()
+    let engine_failed: u64 = ["pipeline error", "pipeline panic"]
+        .iter()
+        .filter_map(|r| s.skipped.get(*r))
+        .sum();
+    s.frames + engine_failed
+}
+
+/// The output holds one contours and one markers message per frame the engine processed.
+fn assert_results(counts: &BTreeMap<String, u64>, s: &ReplaySummary) {
+    for topic in ["/contour_grouping/contours", "/contour_grouping/markers"] {
+        assert_eq!(counts.get(topic).copied().unwrap_or(0), s.frames, "{topic}");
+    }
 }
 
 #[test]
@@ -129,20 +152,19 @@ fn truncated_inside_a_chunk_keeps_the_chunks_before() {
     let dir = common::tempdir();
     let good = dir.path().join("good.mcap");
     hand_bag(&good, 6, true, &Damage::default());
-    let chunks = chunks(&good);
-    assert!(chunks.len() >= 6, "one frame per chunk: {chunks:?}");
-    // Cut in the middle of the chunk holding frame 3 (chunk 0 also holds schema and channel).
-    let (start, len) = chunks[3];
+    // Cut in the middle of the chunk holding frame 3.
+    let (start, len) = chunk_of_frame(&good, 3);
     let bytes = std::fs::read(&good).unwrap();
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..(start + len / 2) as usize]).unwrap();
     let out = dir.path().join("out.mcap");
     let s = run(&cut, &out);
-    assert_eq!(s.frames, 3, "{s:?}");
-    assert!(s.problems.iter().any(|p| p.contains("truncated")), "{:?}", s.problems);
+    assert_eq!(handled(&s), 3, "{s:?}");
+    assert_eq!(s.problems.len(), 1, "{:?}", s.problems);
+    assert!(s.problems[0].contains("truncated"), "{}", s.problems[0]);
     let counts = valid_mcap(&out);
     assert_eq!(counts[IMAGE_TOPIC], 3);
-    assert_eq!(counts["/contour_grouping/contours"], 3);
+    assert_results(&counts, &s);
 }
 
 #[test]
@@ -150,17 +172,19 @@ fn a_chunk_with_a_bad_crc_is_skipped_and_the_rest_processed() {
     let dir = common::tempdir();
     let path = dir.path().join("crc.mcap");
     hand_bag(&path, 6, true, &Damage::default());
-    let (start, len) = chunks(&path)[2];
+    let (start, len) = chunk_of_frame(&path, 2);
     let mut bytes = std::fs::read(&path).unwrap();
     // A pixel near the end of the chunk: the records still parse, only the CRC disagrees.
     bytes[(start + len - 100) as usize] ^= 0x5a;
     std::fs::write(&path, &bytes).unwrap();
     let out = dir.path().join("out.mcap");
     let s = run(&path, &out);
-    assert_eq!(s.frames, 5, "{s:?}");
+    assert_eq!(handled(&s), 5, "{s:?}");
     assert_eq!(s.problems.len(), 1, "{:?}", s.problems);
     assert!(s.problems[0].contains("CRC"), "{}", s.problems[0]);
-    assert_eq!(valid_mcap(&out)["/contour_grouping/markers"], 5);
+    let counts = valid_mcap(&out);
+    assert_eq!(counts[IMAGE_TOPIC], 5);
+    assert_results(&counts, &s);
 }
 
 #[test]
@@ -202,6 +226,7 @@ fn a_channel_with_an_undefined_schema_is_reported_and_skipped() {
     let counts = valid_mcap(&out);
     assert!(!counts.contains_key("/odd"));
     assert_eq!(counts[IMAGE_TOPIC], 3);
+    assert_results(&counts, &s);
 }
 
 #[test]
@@ -216,11 +241,11 @@ fn an_image_with_cut_cdr_is_skipped_with_its_reason() {
     let out = dir.path().join("out.mcap");
     let s = run(&path, &out);
     assert_eq!(s.skipped.get("undecodable CDR"), Some(&1), "{s:?}");
-    assert_eq!(s.frames, 3);
+    assert_eq!(handled(&s), 3);
     assert!(s.problems.is_empty(), "{:?}", s.problems);
     let counts = valid_mcap(&out);
     assert_eq!(counts[IMAGE_TOPIC], 4, "the damaged image is still copied");
-    assert_eq!(counts["/contour_grouping/contours"], 3);
+    assert_results(&counts, &s);
 }
 
 #[test]
@@ -228,7 +253,10 @@ fn a_bag_without_image_topics_is_an_error_listing_the_topics() {
     let dir = common::tempdir();
     let path = dir.path().join("poses.mcap");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-    let mut w = mcap::WriteOptions::new().profile("ros2").create(file).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .create(file)
+        .unwrap();
     let sid = w
         .add_schema(
             &PoseStamped::type_name(),
@@ -236,7 +264,9 @@ fn a_bag_without_image_topics_is_an_error_listing_the_topics() {
             PoseStamped::schema().as_bytes(),
         )
         .unwrap();
-    let cid = w.add_channel(sid, "/pose", "cdr", &BTreeMap::new()).unwrap();
+    let cid = w
+        .add_channel(sid, "/pose", "cdr", &BTreeMap::new())
+        .unwrap();
     let data = interfaces::to_cdr(&PoseStamped::default()).unwrap();
     let header = mcap::records::MessageHeader {
         channel_id: cid,
@@ -248,21 +278,30 @@ fn a_bag_without_image_topics_is_an_error_listing_the_topics() {
     w.finish().unwrap();
     drop(w);
     let out = dir.path().join("out.mcap");
-    let r = replay(&["--input", path.to_str().unwrap(), "--output", out.to_str().unwrap()]);
+    let (p, o) = (path.to_str().unwrap(), out.to_str().unwrap());
+    let r = replay(&["--model", "builtin:swan", "--input", p, "--output", o]);
     assert!(!r.status.success());
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("has no image topic"), "{err}");
-    assert!(err.contains("/pose (geometry_msgs/msg/PoseStamped)"), "{err}");
+    assert!(
+        err.contains("/pose (geometry_msgs/msg/PoseStamped)"),
+        "{err}"
+    );
     let r = replay(&[
+        "--model",
+        "builtin:swan",
         "--input",
-        path.to_str().unwrap(),
+        p,
         "--output",
-        out.to_str().unwrap(),
+        o,
         "--topic",
         "/camera",
     ]);
     let err = String::from_utf8_lossy(&r.stderr);
-    assert!(err.contains("--topic /camera") && err.contains("/pose"), "{err}");
+    assert!(
+        err.contains("--topic /camera") && err.contains("/pose"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -284,9 +323,13 @@ fn sigint_stops_reading_and_finishes_the_output() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait until the replay has started recording, then interrupt it.
-    while !part.exists() {
-        assert!(child.try_wait().unwrap().is_none(), "replay ended before recording");
+    // Wait until the replay has recorded a few MB (of 30), then interrupt it.
+    let recorded = || std::fs::metadata(&part).map_or(0, |m| m.len());
+    while recorded() < 3 << 20 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "replay ended before recording"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let pid = child.id().to_string();
@@ -303,5 +346,6 @@ fn sigint_stops_reading_and_finishes_the_output() {
     assert!(stdout.contains("interrupted"), "{stdout}");
     assert!(!part.exists(), "the .part file was renamed");
     let counts = valid_mcap(&out);
-    assert!(counts[IMAGE_TOPIC] < 400, "{counts:?}");
+    let images = counts.get(IMAGE_TOPIC).copied().unwrap_or(0);
+    assert!(images > 0 && images < 400, "{counts:?}");
 }

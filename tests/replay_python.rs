@@ -39,7 +39,10 @@ fn bits_of(vs: &[f64]) -> Value {
 
 /// The decoded `ContourArray` equals the engine's result on the frame, bit for bit.
 fn assert_contours(got: &Value, want: &Expected, result: &FrameResult) {
-    assert_eq!(got["log_time"], want.log_time, "result logged at the image's time");
+    assert_eq!(
+        got["log_time"], want.log_time,
+        "result logged at the image's time"
+    );
     assert_eq!(got["header"], header_json(&want.header), "header copied");
     assert_eq!(got["width"], result.width);
     assert_eq!(got["height"], result.height);
@@ -52,9 +55,7 @@ fn assert_contours(got: &Value, want: &Expected, result: &FrameResult) {
         let segs: Vec<Value> = d
             .segments
             .iter()
-            .map(|s| {
-                serde_json::json!([bits_of(&s.a), bits_of(&s.b), s.support, bits(s.strength)])
-            })
+            .map(|s| serde_json::json!([bits_of(&s.a), bits_of(&s.b), s.support, bits(s.strength)]))
             .collect();
         assert_eq!(g["segments"], Value::from(segs));
         let skel: Vec<Value> = d.skeleton.iter().map(|p| bits_of(p)).collect();
@@ -94,8 +95,12 @@ fn check_output(decoded: &Value, input: &Path, passthrough: bool) {
     assert!(decoded["metadata"]["rosbag2"]["serialized_metadata"].is_string());
     let msgs = &decoded["messages"];
     let none = Vec::new();
-    let contours = msgs["/contour_grouping/contours"].as_array().unwrap_or(&none);
-    let markers = msgs["/contour_grouping/markers"].as_array().unwrap_or(&none);
+    let contours = msgs["/contour_grouping/contours"]
+        .as_array()
+        .unwrap_or(&none);
+    let markers = msgs["/contour_grouping/markers"]
+        .as_array()
+        .unwrap_or(&none);
     let processed: Vec<(&Expected, &FrameResult)> = want
         .iter()
         .filter_map(|w| w.result.as_ref().map(|r| (w, r)))
@@ -133,7 +138,10 @@ fn check_output(decoded: &Value, input: &Path, passthrough: bool) {
 /// rosbags opens the output as a rosbag2 bag and deserialises every message.
 fn check_rosbags(py: &Path, output: &Path, frames: usize, processed: usize) {
     let r = python_json(py, "replay_rosbags.py", &[output]);
-    assert_eq!(r["topics"]["/contour_grouping/contours"]["count"], processed);
+    assert_eq!(
+        r["topics"]["/contour_grouping/contours"]["count"],
+        processed
+    );
     assert_eq!(
         r["topics"]["/contour_grouping/markers"]["type"],
         "visualization_msgs/msg/MarkerArray"
@@ -145,15 +153,25 @@ fn check_rosbags(py: &Path, output: &Path, frames: usize, processed: usize) {
 
 #[test]
 fn raw_bag_output_decodes_in_python_and_matches_the_engine() {
-    let Some(py) = common::python("raw_bag_output_decodes_in_python_and_matches_the_engine")
-    else {
+    let Some(py) = common::python("raw_bag_output_decodes_in_python_and_matches_the_engine") else {
         return;
     };
     let dir = common::tempdir();
-    let input = bag(&dir.path().join("in.mcap"), &spec(4, FrameFormat::Mono8), Layout::File);
+    let input = bag(
+        &dir.path().join("in.mcap"),
+        &spec(4, FrameFormat::Mono8),
+        Layout::File,
+    );
     let output = dir.path().join("out.mcap");
-    let args = ["--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()];
-    ok(&replay(&[&args[..], &["--model", "builtin:swan", "--jobs", "2"]].concat()));
+    let args = [
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ];
+    ok(&replay(
+        &[&args[..], &["--model", "builtin:swan", "--jobs", "2"]].concat(),
+    ));
     let counts = replay_util::valid_mcap(&output);
     assert_eq!(counts["/camera/image_raw"], 4);
     assert_eq!(counts["/synth/truth"], 4, "non-image topics copied");
@@ -167,23 +185,39 @@ fn raw_bag_output_decodes_in_python_and_matches_the_engine() {
 
 #[test]
 fn compressed_bag_to_rosbag2_directory_without_passthrough() {
-    let Some(py) = common::python("compressed_bag_to_rosbag2_directory_without_passthrough")
-    else {
+    let Some(py) = common::python("compressed_bag_to_rosbag2_directory_without_passthrough") else {
         return;
     };
     let dir = common::tempdir();
-    let input = bag(&dir.path().join("in"), &spec(3, FrameFormat::Png), Layout::Rosbag2Dir);
+    let input = bag(
+        &dir.path().join("in"),
+        &spec(3, FrameFormat::Png),
+        Layout::Rosbag2Dir,
+    );
     assert!(input.join("metadata.yaml").exists());
     let output = dir.path().join("out");
-    let args = ["--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()];
-    let extra = ["--model", "builtin:swan", "--rosbag2-dir", "--no-passthrough"];
+    let args = [
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ];
+    let extra = [
+        "--model",
+        "builtin:swan",
+        "--rosbag2-dir",
+        "--no-passthrough",
+    ];
     ok(&replay(&[&args[..], &extra[..]].concat()));
     assert!(output.join("metadata.yaml").exists());
     let counts = replay_util::valid_mcap(&mcap_of(&output));
     assert!(!counts.contains_key("/camera/image_raw"));
     let decoded = python_json(&py, "replay_decode.py", &[&mcap_of(&output)]);
     check_output(&decoded, &input, false);
-    let processed = counts.get("/contour_grouping/contours").copied().unwrap_or(0);
+    let processed = counts
+        .get("/contour_grouping/contours")
+        .copied()
+        .unwrap_or(0);
     check_rosbags(&py, &output, 0, processed as usize);
 }
 
@@ -198,8 +232,11 @@ fn a_bag_written_by_rosbags_replays() {
     let s = spec(3, FrameFormat::Mono8);
     let scenes = synth::sequence(&s.scene, s.frames, s.velocity).unwrap();
     for (i, scene) in scenes.iter().enumerate() {
-        std::fs::write(frames_dir.join(format!("frame_{i:04}.gray")), scene.image.as_raw())
-            .unwrap();
+        std::fs::write(
+            frames_dir.join(format!("frame_{i:04}.gray")),
+            scene.image.as_raw(),
+        )
+        .unwrap();
     }
     let input = dir.path().join("pybag");
     let (start, step) = (1_650_000_000_123_000_000u64, 100_000_000u64);
@@ -207,13 +244,24 @@ fn a_bag_written_by_rosbags_replays() {
     let status = std::process::Command::new(&py)
         .arg(&script)
         .arg(&frames_dir)
-        .args(["320", "240", "/cam/image", &start.to_string(), &step.to_string()])
+        .args([
+            "320",
+            "240",
+            "/cam/image",
+            &start.to_string(),
+            &step.to_string(),
+        ])
         .arg(&input)
         .status()
         .unwrap();
     assert!(status.success());
     let output = dir.path().join("out.mcap");
-    let args = ["--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()];
+    let args = [
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ];
     let stdout = ok(&replay(&[&args[..], &["--model", "builtin:swan"]].concat()));
     assert!(stdout.contains("/cam/image"), "{stdout}");
     let decoded = python_json(&py, "replay_decode.py", &[&output]);

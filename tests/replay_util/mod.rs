@@ -110,7 +110,10 @@ pub fn expected(bag: &Path, topics: &[&str], pipeline: &Pipeline) -> Vec<Expecte
         };
         let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             pipeline
-                .run(FrameInput::Image(&gray), &mut contour_grouping::grouping::NoObserver)
+                .run(
+                    FrameInput::Image(&gray),
+                    &mut contour_grouping::grouping::NoObserver,
+                )
                 .ok()
         }))
         .ok()
@@ -156,7 +159,9 @@ pub fn mcap_of(output: &Path) -> PathBuf {
 
 /// Runs `tests/py/SCRIPT ARGS...` with the test Python and parses its JSON output.
 pub fn python_json(py: &Path, script: &str, args: &[&Path]) -> serde_json::Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py").join(script);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/py")
+        .join(script);
     let out = Command::new(py)
         .arg(&script)
         .args(args)
