@@ -14,7 +14,7 @@ pub mod grouping;
 pub mod interfaces;
 pub mod model;
 pub mod params;
-#[cfg(feature = "ros-node")]
+#[cfg(feature = "ros")]
 pub mod ros;
 pub mod replay;
 pub mod segments;

@@ -4,7 +4,7 @@
 //! skipped and counted while the next good frame is served.
 //!
 //! Each test has its own ROS domain and namespace, so the tests run in parallel.
-#![cfg(feature = "ros-node")]
+#![cfg(feature = "ros")]
 
 mod common;
 mod node_util;
@@ -27,11 +27,16 @@ fn style(p: &NodeParams) -> MarkerStyle {
 #[test]
 fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
     const D: u16 = 41;
-    let Some(py) = common::python("node raw images") else { return };
+    let Some(py) = common::python("node raw images") else {
+        return;
+    };
     let dir = common::tempdir();
     let scenes = sequence(&bottle_spec(3), 3, [4.0, 0.0]).unwrap();
-    let mut frames: Vec<PeerFrame> =
-        scenes.iter().enumerate().map(|(i, s)| PeerFrame::mono8(s, stamp(D, i as u32))).collect();
+    let mut frames: Vec<PeerFrame> = scenes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| PeerFrame::mono8(s, stamp(D, i as u32)))
+        .collect();
     // The first scene once more as rgb8 and bgra8: gray (v, v, v) has luma v, the same input.
     let gray = &scenes[0].image;
     let (w, h) = gray.dimensions();
@@ -50,12 +55,20 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
                        "path": format!("{fqn}/path")},
         }),
     );
-    let node = NodeProc::start(D, dir.path(), &["--model", "bottle", "--ros-args", "-r", "__ns:=/t41"]);
+    let node = NodeProc::start(
+        D,
+        dir.path(),
+        &["--model", "bottle", "--ros-args", "-r", "__ns:=/t41"],
+    );
     let out = dir.path().join("out.json");
     run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
     let log = node.stop();
     let got = read_json(&out);
-    assert_eq!(got["unanswered"], json!([]), "frames without markers; node log:\n{log}");
+    assert_eq!(
+        got["unanswered"],
+        json!([]),
+        "frames without markers; node log:\n{log}"
+    );
 
     let params = Params::default();
     let np = NodeParams::default();
@@ -66,12 +79,29 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
         check_markers(&got, &f.header(), &result, &style(&np));
         truth_checked += usize::from(check_truth(scene, &result, 12.0));
         let want = json!([f.stamp.sec, f.stamp.nanosec]);
-        let parts = got["particles"].as_array().unwrap().iter().find(|p| p["stamp"] == want);
+        let parts = got["particles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["stamp"] == want);
         let parts = parts.unwrap_or_else(|| panic!("no particles for frame {i}"));
         assert_eq!(parts["frame_id"], json!(f.frame_id));
-        assert_eq!(parts["poses"].as_array().unwrap().len(), n_particles, "particles of frame {i}");
-        let path = got["path"].as_array().unwrap().iter().find(|p| p["stamp"] == want).unwrap();
-        let walk = result.detections.first().map(|d| d.skeleton.clone()).unwrap_or_default();
+        assert_eq!(
+            parts["poses"].as_array().unwrap().len(),
+            n_particles,
+            "particles of frame {i}"
+        );
+        let path = got["path"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["stamp"] == want)
+            .unwrap();
+        let walk = result
+            .detections
+            .first()
+            .map(|d| d.skeleton.clone())
+            .unwrap_or_default();
         let want_path = walk_path(&f.header(), &walk, np.marker_scale);
         let poses = path["poses"].as_array().unwrap();
         assert_eq!(poses.len(), want_path.poses.len(), "path of frame {i}");
@@ -80,22 +110,35 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
             assert!((p[6].as_f64().unwrap() - q.pose.orientation.w).abs() < 1e-9);
         }
     }
-    eprintln!("truth geometry compared on {truth_checked} of {} frames", frames.len());
+    eprintln!(
+        "truth geometry compared on {truth_checked} of {} frames",
+        frames.len()
+    );
     let [received, processed, _dropped, errors] = final_counters(&log);
-    assert!(received >= frames.len() as u64 && processed >= frames.len() as u64, "{log}");
+    assert!(
+        received >= frames.len() as u64 && processed >= frames.len() as u64,
+        "{log}"
+    );
     assert_eq!(errors, 0, "{log}");
 }
 
 #[test]
 fn png_compressed_images_are_served_like_raw_ones() {
     const D: u16 = 42;
-    let Some(py) = common::python("node compressed images") else { return };
+    let Some(py) = common::python("node compressed images") else {
+        return;
+    };
     let dir = common::tempdir();
-    let scenes: Vec<_> = [5, 6].iter().map(|&s| synth::render(&bottle_spec(s)).unwrap()).collect();
+    let scenes: Vec<_> = [5, 6]
+        .iter()
+        .map(|&s| synth::render(&bottle_spec(s)).unwrap())
+        .collect();
     let frames: Vec<PeerFrame> = scenes
         .iter()
         .enumerate()
-        .map(|(i, s)| PeerFrame::compressed("mono8; png compressed", png(&s.image), stamp(D, i as u32)))
+        .map(|(i, s)| {
+            PeerFrame::compressed("mono8; png compressed", png(&s.image), stamp(D, i as u32))
+        })
         .collect();
     let m = manifest(
         dir.path(),
@@ -108,7 +151,13 @@ fn png_compressed_images_are_served_like_raw_ones() {
     let node = NodeProc::start(
         D,
         dir.path(),
-        &["--ros-args", "-r", "__ns:=/t42", "-p", "use_compressed:=true"],
+        &[
+            "--ros-args",
+            "-r",
+            "__ns:=/t42",
+            "-p",
+            "use_compressed:=true",
+        ],
     );
     let out = dir.path().join("out.json");
     run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
@@ -125,7 +174,9 @@ fn png_compressed_images_are_served_like_raw_ones() {
 #[test]
 fn our_contour_array_decodes_in_rclpy_field_by_field() {
     const D: u16 = 43;
-    let Some(py) = common::python("node ContourArray") else { return };
+    let Some(py) = common::python("node ContourArray") else {
+        return;
+    };
     if !have_msgs(&py, "node ContourArray") {
         return;
     }
@@ -154,7 +205,10 @@ fn our_contour_array_decodes_in_rclpy_field_by_field() {
         .find(|c| c["stamp"] == json!([frames[0].stamp.sec, frames[0].stamp.nanosec]))
         .expect("ContourArray of the frame");
     assert_eq!(c["frame_id"], json!("test_camera"));
-    assert_eq!((c["width"].as_u64(), c["height"].as_u64()), (Some(320), Some(240)));
+    assert_eq!(
+        (c["width"].as_u64(), c["height"].as_u64()),
+        (Some(320), Some(240))
+    );
     assert!(c["processing_ms"].as_f64().unwrap() > 0.0);
     let dets = c["detections"].as_array().unwrap();
     assert_eq!(dets.len(), result.detections.len());
@@ -177,7 +231,9 @@ fn our_contour_array_decodes_in_rclpy_field_by_field() {
 #[test]
 fn bad_frames_are_skipped_counted_and_logged_once() {
     const D: u16 = 44;
-    let Some(py) = common::python("node bad input") else { return };
+    let Some(py) = common::python("node bad input") else {
+        return;
+    };
     let dir = common::tempdir();
     let scene = synth::render(&bottle_spec(9)).unwrap();
     let (w, h) = scene.image.dimensions();
@@ -195,7 +251,14 @@ fn bad_frames_are_skipped_counted_and_logged_once() {
     };
     let frames = vec![
         PeerFrame::mono8(&scene, next()),
-        bad(PeerFrame::raw("yuv422", w, h, 2 * w, vec![0; (2 * w * h) as usize], next())),
+        bad(PeerFrame::raw(
+            "yuv422",
+            w,
+            h,
+            2 * w,
+            vec![0; (2 * w * h) as usize],
+            next(),
+        )),
         PeerFrame::mono8(&scene, next()),
         bad(PeerFrame::raw("mono8", w, h, w + 1, raw.clone(), next())),
         PeerFrame::mono8(&scene, next()),
@@ -203,7 +266,14 @@ fn bad_frames_are_skipped_counted_and_logged_once() {
         PeerFrame::mono8(&scene, next()),
         bad(PeerFrame::compressed("png", corrupt, next())),
         PeerFrame::compressed("png", png(&scene.image), next()),
-        bad(PeerFrame::raw("yuv422", w, h, 2 * w, vec![0; (2 * w * h) as usize], next())),
+        bad(PeerFrame::raw(
+            "yuv422",
+            w,
+            h,
+            2 * w,
+            vec![0; (2 * w * h) as usize],
+            next(),
+        )),
         PeerFrame::mono8(&scene, next()),
     ];
     let m = manifest(
@@ -217,13 +287,23 @@ fn bad_frames_are_skipped_counted_and_logged_once() {
     let node = NodeProc::start(
         D,
         dir.path(),
-        &["--ros-args", "-r", "__ns:=/t44", "-p", "use_compressed:=true"],
+        &[
+            "--ros-args",
+            "-r",
+            "__ns:=/t44",
+            "-p",
+            "use_compressed:=true",
+        ],
     );
     let out = dir.path().join("out.json");
     run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
     let log = node.stop();
     let got = read_json(&out);
-    assert_eq!(got["unanswered"], json!([]), "a good frame after a bad one was not served:\n{log}");
+    assert_eq!(
+        got["unanswered"],
+        json!([]),
+        "a good frame after a bad one was not served:\n{log}"
+    );
     let (result, _) = expected(&Params::default(), "bottle", &scene.image);
     for f in frames.iter().filter(|f| f.expect_reply) {
         check_markers(&got, &f.header(), &result, &style(&NodeParams::default()));

@@ -1,6 +1,6 @@
 //! ROS arguments of the node as an rclpy peer sees them: remaps, namespace and node name
 //! change the topic names on the ROS graph; a params file's values take effect.
-#![cfg(feature = "ros-node")]
+#![cfg(feature = "ros")]
 
 mod common;
 mod node_util;
@@ -23,7 +23,9 @@ fn has_topic(got: &Value, name: &str) -> bool {
 #[test]
 fn remaps_namespace_and_node_name_move_the_topics() {
     const D: u16 = 45;
-    let Some(py) = common::python("node remapping") else { return };
+    let Some(py) = common::python("node remapping") else {
+        return;
+    };
     let dir = common::tempdir();
     let scene = synth::render(&bottle_spec(11)).unwrap();
     let frames = [PeerFrame::mono8(&scene, stamp(D, 0))];
@@ -55,18 +57,33 @@ fn remaps_namespace_and_node_name_move_the_topics() {
     let log = node.stop();
     let got = read_json(&out);
     assert_eq!(got["unanswered"], json!([]), "{log}");
-    for t in ["/viz45/markers", "/cam45/grouper/path", "/cam45/grouper/particles", "/camera45/image_raw"] {
-        assert!(has_topic(&got, t), "{t} not on the graph: {}", got["topics"]);
+    for t in [
+        "/viz45/markers",
+        "/cam45/grouper/path",
+        "/cam45/grouper/particles",
+        "/camera45/image_raw",
+    ] {
+        assert!(
+            has_topic(&got, t),
+            "{t} not on the graph: {}",
+            got["topics"]
+        );
     }
     for t in ["/cam45/grouper/markers", "/cam45/image", "/image"] {
-        assert!(!has_topic(&got, t), "{t} should have been remapped: {}", got["topics"]);
+        assert!(
+            !has_topic(&got, t),
+            "{t} should have been remapped: {}",
+            got["topics"]
+        );
     }
 }
 
 #[test]
 fn params_file_values_take_effect() {
     const D: u16 = 46;
-    let Some(py) = common::python("node params file") else { return };
+    let Some(py) = common::python("node params file") else {
+        return;
+    };
     let dir = common::tempdir();
     let yaml = "/**:\n  ros__parameters:\n    image_topic: /pf46/in\n    marker_scale: 0.1\n\
                 grouper:\n  ros__parameters:\n    marker_scale: 0.5\n    filter:\n      particles: 20\n\
@@ -83,15 +100,30 @@ fn params_file_values_take_effect() {
     let node = NodeProc::start(
         D,
         dir.path(),
-        &["--ros-args", "-r", "__node:=grouper", "--params-file", file.to_str().unwrap()],
+        &[
+            "--ros-args",
+            "-r",
+            "__node:=grouper",
+            "--params-file",
+            file.to_str().unwrap(),
+        ],
     );
     let out = dir.path().join("out.json");
     run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
     let req = dir.path().join("requests.json");
-    std::fs::write(&req, json!([{"get": ["marker_scale", "filter.particles", "image_topic"]}]).to_string())
-        .unwrap();
+    std::fs::write(
+        &req,
+        json!([{"get": ["marker_scale", "filter.particles", "image_topic"]}]).to_string(),
+    )
+    .unwrap();
     let pout = dir.path().join("params_out.json");
-    run_peer(&py, "node_params.py", D, &[std::path::Path::new("/grouper"), &req, &pout], &node);
+    run_peer(
+        &py,
+        "node_params.py",
+        D,
+        &[std::path::Path::new("/grouper"), &req, &pout],
+        &node,
+    );
     let log = node.stop();
     let got = read_json(&out);
     let params_got = read_json(&pout);

@@ -5,7 +5,7 @@ mod demo;
 mod detect;
 mod eval;
 mod model;
-#[cfg(feature = "ros-node")]
+#[cfg(feature = "ros")]
 mod node;
 mod replay;
 mod rerun;
@@ -47,7 +47,7 @@ enum Command {
     /// Run the method over a rosbag2 MCAP recording and record the results (or make a bag).
     Replay(replay::ReplayArgs),
     /// Run the live ROS 2 Jazzy node (`image` in; contours, markers, particles, path out).
-    #[cfg(feature = "ros-node")]
+    #[cfg(feature = "ros")]
     Node(node::NodeArgs),
     /// Replay the bundled recording with the default models into out/ and say how to view it.
     Demo(demo::DemoArgs),
@@ -70,7 +70,7 @@ pub fn main() -> std::process::ExitCode {
         Command::Segments(args) => segments::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Demo(args) => demo::run(args),
-        #[cfg(feature = "ros-node")]
+        #[cfg(feature = "ros")]
         Command::Node(args) => node::run(args),
     };
     match result {

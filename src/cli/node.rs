@@ -22,7 +22,11 @@ pub struct NodeArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// `--ros-args ...` and anything after it, as rcl reads it.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "ROS_ARGS")]
+    #[arg(
+        trailing_var_arg = true,
+        allow_hyphen_values = true,
+        value_name = "ROS_ARGS"
+    )]
     pub ros_args: Vec<String>,
 }
 

@@ -61,7 +61,8 @@ impl RosArgs {
                     out.params.push(ParamSource::Single((name.to_string(), v)));
                 }
                 (true, "--params-file") => {
-                    out.params.push(ParamSource::File(value(&mut it, a)?.into()));
+                    out.params
+                        .push(ParamSource::File(value(&mut it, a)?.into()));
                 }
                 (true, "--log-level") => out.log_level = Some(value(&mut it, a)?.to_string()),
                 (true, other) => {
@@ -127,7 +128,11 @@ pub fn validate_name(name: &str) -> Result<()> {
         return if name == "~" { Ok(()) } else { bad("is empty") };
     }
     if body.is_empty() {
-        return if name == "/" { Ok(()) } else { bad("is empty after its prefix") };
+        return if name == "/" {
+            Ok(())
+        } else {
+            bad("is empty after its prefix")
+        };
     }
     for token in body.split('/') {
         if token.is_empty() {
@@ -167,10 +172,17 @@ impl NameResolver {
             .to_string();
         validate_name(&node)?;
         if node.contains('/') || node.starts_with('~') {
-            return Err(Error::input(format!("node name `{node}`"), "must be a single token"));
+            return Err(Error::input(
+                format!("node name `{node}`"),
+                "must be a single token",
+            ));
         }
         let ns = args.special("__ns", &node).unwrap_or(default_ns);
-        let namespace = if ns.starts_with('/') { ns.to_string() } else { format!("/{ns}") };
+        let namespace = if ns.starts_with('/') {
+            ns.to_string()
+        } else {
+            format!("/{ns}")
+        };
         let namespace = match namespace.trim_end_matches('/') {
             "" => "/".to_string(),
             n => n.to_string(),
@@ -229,13 +241,21 @@ impl NameResolver {
 }
 
 fn join(base: &str, rest: &str) -> String {
-    if base == "/" { format!("/{rest}") } else { format!("{base}/{rest}") }
+    if base == "/" {
+        format!("/{rest}")
+    } else {
+        format!("{base}/{rest}")
+    }
 }
 
 /// Whether the params-file node key `pattern` (`/**`, `node`, `/ns/node`, `/*/node`, ...)
 /// matches the fully qualified node name `fqn`: `*` matches one token, `**` any number.
 pub fn node_key_matches(pattern: &str, fqn: &str) -> bool {
-    let pattern = if pattern.starts_with('/') { pattern.to_string() } else { format!("/{pattern}") };
+    let pattern = if pattern.starts_with('/') {
+        pattern.to_string()
+    } else {
+        format!("/{pattern}")
+    };
     let p: Vec<&str> = pattern.split('/').filter(|t| !t.is_empty()).collect();
     let n: Vec<&str> = fqn.split('/').filter(|t| !t.is_empty()).collect();
     glob(&p, &n)
@@ -255,12 +275,15 @@ fn glob(p: &[&str], n: &[&str]) -> bool {
 /// that matches, in file order, nested maps flattened with `.` (`filter: {particles: 5}` is
 /// `filter.particles`).
 pub fn params_from_file(text: &str, what: &str, fqn: &str) -> Result<Vec<ParamOverride>> {
-    let doc: serde_norway::Mapping = serde_norway::from_str(text)
-        .map_err(|e| Error::input(format!("params file {what}"), e))?;
+    let doc: serde_norway::Mapping =
+        serde_norway::from_str(text).map_err(|e| Error::input(format!("params file {what}"), e))?;
     let mut out = Vec::new();
     for (key, node) in &doc {
         let Some(k) = key.as_str() else {
-            return Err(Error::input(format!("params file {what}"), "node keys must be strings"));
+            return Err(Error::input(
+                format!("params file {what}"),
+                "node keys must be strings",
+            ));
         };
         if !node_key_matches(k, fqn) {
             continue;
@@ -291,7 +314,11 @@ fn flatten(
                         format!("parameter key under `{prefix}` is not a string"),
                     ));
                 };
-                let name = if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+                let name = if prefix.is_empty() {
+                    k.to_string()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 flatten(&name, v, out, what)?;
             }
         }
@@ -316,7 +343,10 @@ mod tests {
         let r = NameResolver::new("grouper", "/", &args("--ros-args -r __ns:=/robot/cam")).unwrap();
         assert_eq!(r.fully_qualified_node(), "/robot/cam/grouper");
         assert_eq!(r.resolve("image").unwrap(), "/robot/cam/image");
-        assert_eq!(r.resolve("~/contours").unwrap(), "/robot/cam/grouper/contours");
+        assert_eq!(
+            r.resolve("~/contours").unwrap(),
+            "/robot/cam/grouper/contours"
+        );
         assert_eq!(r.resolve("/abs").unwrap(), "/abs");
         assert_eq!(r.resolve("{node}_out").unwrap(), "/robot/cam/grouper_out");
     }

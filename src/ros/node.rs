@@ -148,7 +148,11 @@ fn domain_id() -> Result<u16> {
 /// The node options: every parameter declared, sets validated against the whole
 /// configuration and applied to `shared`.
 fn node_options(shared: &Arc<Shared>) -> Result<NodeOptions> {
-    let cfg = shared.config.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let cfg = shared
+        .config
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clone();
     let mut options = NodeOptions::new().enable_rosout(true);
     for (name, v) in cfg.flat()? {
         let value = json_to_ros(&v).map_err(|e| Error::param(&name, e))?;
@@ -278,8 +282,8 @@ async fn serve(setup: NodeSetup) -> Result<()> {
     });
     let ctx = Context::with_options(ContextOptions::new().domain_id(domain_id()?))
         .map_err(|e| ros_err("DDS participant", e))?;
-    let name = NodeName::new(&resolver.namespace, &resolver.node)
-        .map_err(|e| ros_err("node name", e))?;
+    let name =
+        NodeName::new(&resolver.namespace, &resolver.node).map_err(|e| ros_err("node name", e))?;
     let mut node = ctx
         .new_node(name, node_options(&shared)?)
         .map_err(|e| ros_err("node", e))?;

@@ -86,18 +86,38 @@ impl NodeParams {
     /// Range and value checks; the error names the parameter.
     pub fn validate(&self) -> Result<()> {
         let checks = [
-            ("models", !self.models.is_empty(), "needs at least one model"),
+            (
+                "models",
+                !self.models.is_empty(),
+                "needs at least one model",
+            ),
             ("marker_scale", self.marker_scale > 0.0, "must be > 0"),
-            ("marker_line_width_px", self.marker_line_width_px > 0.0, "must be > 0"),
-            ("marker_text_height_px", self.marker_text_height_px > 0.0, "must be > 0"),
-            ("max_rate_hz", self.max_rate_hz >= 0.0, "must be >= 0 (0 = unlimited)"),
+            (
+                "marker_line_width_px",
+                self.marker_line_width_px > 0.0,
+                "must be > 0",
+            ),
+            (
+                "marker_text_height_px",
+                self.marker_text_height_px > 0.0,
+                "must be > 0",
+            ),
+            (
+                "max_rate_hz",
+                self.max_rate_hz >= 0.0,
+                "must be >= 0 (0 = unlimited)",
+            ),
             (
                 "image_reliability",
                 matches!(self.image_reliability.as_str(), "best_effort" | "reliable"),
                 "must be `best_effort` or `reliable`",
             ),
             ("output_depth", self.output_depth >= 1, "must be >= 1"),
-            ("max_image_pixels", self.max_image_pixels >= 1, "must be >= 1"),
+            (
+                "max_image_pixels",
+                self.max_image_pixels >= 1,
+                "must be >= 1",
+            ),
             ("stats_period_s", self.stats_period_s > 0.0, "must be > 0"),
         ];
         match checks.into_iter().find(|(_, ok, _)| !ok) {
@@ -149,16 +169,22 @@ impl NodeConfig {
     /// Applies `-p` / `--params-file` values in order.
     pub fn with_overrides(&self, overrides: &[(String, serde_norway::Value)]) -> Result<Self> {
         overrides.iter().try_fold(self.clone(), |c, (name, v)| {
-            let json = serde_json::to_value(v).map_err(|e| Error::param(name, e))?;
+            let json = serde_json::to_value(v).map_err(|e| Error::param(name, e.to_string()))?;
             c.with(name, json)
         })
     }
 
     /// The configuration after a parameter client set `name` to `value`; refused with the
     /// reason (sent back to the client) if the value is unusable or the parameter is fixed.
-    pub fn with_ros(&self, name: &str, value: &ParameterValue) -> std::result::Result<Self, String> {
+    pub fn with_ros(
+        &self,
+        name: &str,
+        value: &ParameterValue,
+    ) -> std::result::Result<Self, String> {
         if STARTUP_ONLY.contains(&name) {
-            return Err(format!("{name} is read only: it takes effect only at start-up"));
+            return Err(format!(
+                "{name} is read only: it takes effect only at start-up"
+            ));
         }
         let json = ros_to_json(value).map_err(|e| format!("{name}: {e}"))?;
         self.with(name, json).map_err(|e| e.to_string())
@@ -170,14 +196,18 @@ fn to_json<T: Serialize>(v: &T) -> Result<Value> {
 }
 
 fn from_json<T: serde::de::DeserializeOwned>(v: Value, name: &str) -> Result<T> {
-    serde_json::from_value(v).map_err(|e| Error::param(name, e))
+    serde_json::from_value(v).map_err(|e| Error::param(name, e.to_string()))
 }
 
 fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
     match v {
         Value::Object(m) => {
             for (k, v) in m {
-                let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let name = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 flatten(&name, v, out);
             }
         }
@@ -192,11 +222,16 @@ pub fn json_to_ros(v: &Value) -> std::result::Result<ParameterValue, String> {
         Value::Bool(b) => ParameterValue::Boolean(*b),
         Value::Number(n) if n.is_f64() => ParameterValue::Double(n.as_f64().unwrap_or(f64::NAN)),
         Value::Number(n) => ParameterValue::Integer(
-            n.as_i64().ok_or_else(|| format!("{n} does not fit a ROS integer"))?,
+            n.as_i64()
+                .ok_or_else(|| format!("{n} does not fit a ROS integer"))?,
         ),
         Value::String(s) => ParameterValue::String(s.clone()),
         Value::Array(a) if a.iter().all(Value::is_string) || a.is_empty() => {
-            ParameterValue::StringArray(a.iter().filter_map(|s| s.as_str().map(String::from)).collect())
+            ParameterValue::StringArray(
+                a.iter()
+                    .filter_map(|s| s.as_str().map(String::from))
+                    .collect(),
+            )
         }
         Value::Array(a) if a.iter().all(Value::is_boolean) => {
             ParameterValue::BooleanArray(a.iter().filter_map(Value::as_bool).collect())
@@ -227,7 +262,11 @@ pub fn ros_to_json(v: &ParameterValue) -> std::result::Result<Value, String> {
         ParameterValue::ByteArray(_) => return Err("byte arrays are not used".into()),
         ParameterValue::BooleanArray(a) => Value::from(a.clone()),
         ParameterValue::IntegerArray(a) => Value::from(a.clone()),
-        ParameterValue::DoubleArray(a) => Value::Array(a.iter().map(|&x| num(x)).collect::<std::result::Result<_, _>>()?),
+        ParameterValue::DoubleArray(a) => Value::Array(
+            a.iter()
+                .map(|&x| num(x))
+                .collect::<std::result::Result<_, _>>()?,
+        ),
         ParameterValue::StringArray(a) => Value::from(a.clone()),
     })
 }
@@ -255,21 +294,46 @@ mod tests {
     #[test]
     fn sets_change_the_right_tree_and_bad_values_are_refused() {
         let c = NodeConfig::default();
-        let d = c.with_ros("marker_scale", &ParameterValue::Double(0.5)).unwrap();
+        let d = c
+            .with_ros("marker_scale", &ParameterValue::Double(0.5))
+            .unwrap();
         assert_eq!(d.node.marker_scale, 0.5);
         let p = c.engine.filter.particles as i64 + 1;
-        let e = c.with_ros("filter.particles", &ParameterValue::Integer(p)).unwrap();
+        let e = c
+            .with_ros("filter.particles", &ParameterValue::Integer(p))
+            .unwrap();
         assert_eq!(e.engine.filter.particles as i64, p);
-        let err = c.with_ros("marker_scale", &ParameterValue::Double(-1.0)).unwrap_err();
+        let err = c
+            .with_ros("marker_scale", &ParameterValue::Double(-1.0))
+            .unwrap_err();
         assert!(err.contains("marker_scale"), "{err}");
-        let err = c.with_ros("filter.particles", &ParameterValue::String("x".into())).unwrap_err();
+        let err = c
+            .with_ros("filter.particles", &ParameterValue::String("x".into()))
+            .unwrap_err();
         assert!(err.contains("filter.particles"), "{err}");
-        assert!(c.with_ros("nope", &ParameterValue::Integer(1)).unwrap_err().contains("no such"));
+        assert!(
+            c.with_ros("nope", &ParameterValue::Integer(1))
+                .unwrap_err()
+                .contains("no such")
+        );
         assert!(c.with_ros("filter", &ParameterValue::Integer(1)).is_err());
-        assert!(c.with_ros("models", &ParameterValue::StringArray(vec!["mug".into()])).unwrap_err().contains("read only"));
-        let y = vec![("image_reliability".to_string(), serde_norway::Value::from("reliable"))];
-        assert_eq!(c.with_overrides(&y).unwrap().node.image_reliability, "reliable");
-        let bad = vec![("image_reliability".to_string(), serde_norway::Value::from("fast"))];
+        assert!(
+            c.with_ros("models", &ParameterValue::StringArray(vec!["mug".into()]))
+                .unwrap_err()
+                .contains("read only")
+        );
+        let y = vec![(
+            "image_reliability".to_string(),
+            serde_norway::Value::from("reliable"),
+        )];
+        assert_eq!(
+            c.with_overrides(&y).unwrap().node.image_reliability,
+            "reliable"
+        );
+        let bad = vec![(
+            "image_reliability".to_string(),
+            serde_norway::Value::from("fast"),
+        )];
         assert!(c.with_overrides(&bad).is_err());
     }
 }

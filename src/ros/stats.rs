@@ -14,6 +14,8 @@ pub struct Stats {
     pub dropped: AtomicU64,
     /// Frames refused (bad input) or failed in the pipeline.
     pub errors: AtomicU64,
+    /// Results that could not be published (e.g. a reliable history full for too long).
+    pub publish_failed: AtomicU64,
     /// Reception-to-publication latencies (ms) since the last report, and over the whole run.
     latencies: Mutex<(Vec<f64>, Vec<f64>)>,
     /// Distinct error reasons already logged (each is logged once, at warn level).
@@ -30,6 +32,7 @@ pub struct Summary {
     pub processed: u64,
     pub dropped: u64,
     pub errors: u64,
+    pub publish_failed: u64,
     /// (p50, p99, max) of the latencies in the summarised period; `None` without frames.
     pub latency_ms: Option<(f64, f64, f64)>,
 }
@@ -38,8 +41,8 @@ impl std::fmt::Display for Summary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "received {} processed {} dropped {} errors {}",
-            self.received, self.processed, self.dropped, self.errors
+            "received {} processed {} dropped {} errors {} publish_failed {}",
+            self.received, self.processed, self.dropped, self.errors, self.publish_failed
         )?;
         if let Some((p50, p99, max)) = self.latency_ms {
             write!(f, " latency ms p50 {p50:.1} p99 {p99:.1} max {max:.1}")?;
@@ -65,12 +68,21 @@ impl Stats {
     /// Counts a refused or failed frame and logs `reason` the first time it is seen.
     pub fn error(&self, topic: &str, reason: &str) {
         self.errors.fetch_add(1, Ordering::Relaxed);
+        self.log_once(topic, &format!("frame skipped: {reason}"));
+    }
+
+    /// Counts a result that could not be published; each reason is logged once.
+    pub fn publish_failed(&self, topic: &str, reason: &str) {
+        self.publish_failed.fetch_add(1, Ordering::Relaxed);
+        self.log_once(topic, &format!("not published: {reason}"));
+    }
+
+    fn log_once(&self, topic: &str, what: &str) {
         let mut seen = self.seen.lock().unwrap_or_else(|e| e.into_inner());
-        let key = format!("{topic}: {reason}");
-        if seen.len() < MAX_REASONS && seen.insert(key) {
-            tracing::warn!(topic, "frame skipped: {reason} (counted; logged once)");
+        if seen.len() < MAX_REASONS && seen.insert(format!("{topic}: {what}")) {
+            tracing::warn!(topic, "{what} (counted; logged once)");
         } else {
-            tracing::debug!(topic, "frame skipped: {reason}");
+            tracing::debug!(topic, "{what}");
         }
     }
 
@@ -78,7 +90,11 @@ impl Stats {
     /// false) or of the whole run.
     pub fn summary(&self, whole_run: bool) -> Summary {
         let mut l = self.latencies.lock().unwrap_or_else(|e| e.into_inner());
-        let mut lat = if whole_run { l.1.clone() } else { std::mem::take(&mut l.0) };
+        let mut lat = if whole_run {
+            l.1.clone()
+        } else {
+            std::mem::take(&mut l.0)
+        };
         drop(l);
         lat.sort_by(f64::total_cmp);
         Summary {
@@ -86,8 +102,13 @@ impl Stats {
             processed: self.processed.load(Ordering::Relaxed),
             dropped: self.dropped.load(Ordering::Relaxed),
             errors: self.errors.load(Ordering::Relaxed),
+            publish_failed: self.publish_failed.load(Ordering::Relaxed),
             latency_ms: (!lat.is_empty()).then(|| {
-                (percentile(&lat, 0.5), percentile(&lat, 0.99), lat[lat.len() - 1])
+                (
+                    percentile(&lat, 0.5),
+                    percentile(&lat, 0.99),
+                    lat[lat.len() - 1],
+                )
             }),
         }
     }

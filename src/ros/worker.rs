@@ -37,8 +37,13 @@ struct ParticleCloud {
 
 impl Observer for ParticleCloud {
     fn step(&mut self, step: &StepView<'_>) {
-        let heads = step.particles.iter().filter_map(|p| head_pose(&p.walk, 1.0)).collect();
-        self.latest.insert((step.model.to_string(), step.path, step.start), heads);
+        let heads = step
+            .particles
+            .iter()
+            .filter_map(|p| head_pose(&p.walk, 1.0))
+            .collect();
+        self.latest
+            .insert((step.model.to_string(), step.path, step.start), heads);
     }
 }
 
@@ -75,11 +80,17 @@ fn debug_image(header: &Header, gray: &image::GrayImage, result: &FrameResult) -
     });
     for d in &result.detections {
         for s in &d.segments {
-            let (a, b) = ((s.a[0] as f32, s.a[1] as f32), (s.b[0] as f32, s.b[1] as f32));
+            let (a, b) = (
+                (s.a[0] as f32, s.a[1] as f32),
+                (s.b[0] as f32, s.b[1] as f32),
+            );
             draw_line_segment_mut(&mut rgb, a, b, Rgb([255, 40, 40]));
         }
         for w in d.skeleton.windows(2) {
-            let (a, b) = ((w[0][0] as f32, w[0][1] as f32), (w[1][0] as f32, w[1][1] as f32));
+            let (a, b) = (
+                (w[0][0] as f32, w[0][1] as f32),
+                (w[1][0] as f32, w[1][1] as f32),
+            );
             draw_line_segment_mut(&mut rgb, a, b, Rgb([40, 255, 40]));
         }
     }
@@ -94,9 +105,9 @@ fn debug_image(header: &Header, gray: &image::GrayImage, result: &FrameResult) -
     }
 }
 
-fn publish<M: serde::Serialize>(p: &Publisher<M>, what: &str, msg: M) {
+fn publish<M: serde::Serialize>(p: &Publisher<M>, what: &str, msg: M, stats: &Stats) {
     if let Err(e) = p.publish(msg) {
-        tracing::warn!("publishing {what}: {e:?}");
+        stats.publish_failed(what, &e.to_string());
     }
 }
 
@@ -109,7 +120,11 @@ pub(super) fn run(
     shared: &Shared,
     stop: &AtomicBool,
 ) {
-    let mut cfg = shared.config.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let mut cfg = shared
+        .config
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clone();
     let mut seen = shared.generation.load(Ordering::SeqCst);
     let mut pipeline = match Pipeline::new(cfg.engine.clone(), models) {
         Ok(p) => p,
@@ -125,11 +140,17 @@ pub(super) fn run(
         if next_start > now {
             std::thread::sleep(next_start - now);
         }
-        let Some((frame, received)) = slot.take() else { break };
+        let Some((frame, received)) = slot.take() else {
+            break;
+        };
         let g = shared.generation.load(Ordering::SeqCst);
         if g != seen {
             seen = g;
-            cfg = shared.config.lock().unwrap_or_else(|e| e.into_inner()).clone();
+            cfg = shared
+                .config
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .clone();
             if let Err(e) = pipeline.set_params(cfg.engine.clone()) {
                 tracing::error!("new engine parameters refused: {e}");
             }
@@ -139,7 +160,11 @@ pub(super) fn run(
         }
         let (topic, header, decoded) = match &frame {
             Frame::Raw(m) => ("image", &m.header, decode_image(m, limits(&cfg))),
-            Frame::Compressed(m) => ("image/compressed", &m.header, decode_compressed(m, limits(&cfg))),
+            Frame::Compressed(m) => (
+                "image/compressed",
+                &m.header,
+                decode_compressed(m, limits(&cfg)),
+            ),
         };
         let gray = match decoded {
             Ok(g) => g,
@@ -149,7 +174,11 @@ pub(super) fn run(
             }
         };
         let mut cloud = ParticleCloud::default();
-        let observer: &mut dyn Observer = if cfg.node.publish_particles { &mut cloud } else { &mut Quiet };
+        let observer: &mut dyn Observer = if cfg.node.publish_particles {
+            &mut cloud
+        } else {
+            &mut Quiet
+        };
         let result = match pipeline.run(FrameInput::Image(&gray), observer) {
             Ok(r) => r,
             Err(e) => {
@@ -163,17 +192,36 @@ pub(super) fn run(
             line_width_px: cfg.node.marker_line_width_px,
             text_height_px: cfg.node.marker_text_height_px,
         };
-        publish(&out.contours, "contours", ContourArray::from_result(header, &result));
-        publish(&out.markers, "markers", frame_markers(header, &result, &style));
+        publish(
+            &out.contours,
+            "contours",
+            ContourArray::from_result(header, &result),
+            stats,
+        );
+        publish(
+            &out.markers,
+            "markers",
+            frame_markers(header, &result, &style),
+            stats,
+        );
         if cfg.node.publish_particles {
-            publish(&out.particles, "particles", cloud.poses(header, s));
+            publish(&out.particles, "particles", cloud.poses(header, s), stats);
         }
         if cfg.node.publish_path {
-            let walk = result.detections.first().map(|d| d.skeleton.as_slice()).unwrap_or(&[]);
-            publish(&out.path, "path", walk_path(header, walk, s));
+            let walk = result
+                .detections
+                .first()
+                .map(|d| d.skeleton.as_slice())
+                .unwrap_or(&[]);
+            publish(&out.path, "path", walk_path(header, walk, s), stats);
         }
         if cfg.node.enable_debug_image {
-            publish(&out.debug_image, "debug image", debug_image(header, &gray, &result));
+            publish(
+                &out.debug_image,
+                "debug image",
+                debug_image(header, &gray, &result),
+                stats,
+            );
         }
         stats.processed(received.elapsed().as_secs_f64() * 1e3);
     }

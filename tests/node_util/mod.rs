@@ -47,7 +47,10 @@ impl NodeProc {
         let status = self.child.wait().expect("node exits");
         let log = std::fs::read_to_string(&self.log).unwrap_or_default();
         assert!(status.success(), "node exited with {status}:\n{log}");
-        assert!(log.contains("final counters"), "no final counters in:\n{log}");
+        assert!(
+            log.contains("final counters"),
+            "no final counters in:\n{log}"
+        );
         log
     }
 }
@@ -69,12 +72,19 @@ pub fn final_counters(log: &str) -> [u64; 4] {
         let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
         rest.split_whitespace().next().unwrap().parse().unwrap()
     };
-    [num("received "), num("processed "), num("dropped "), num("errors ")]
+    [
+        num("received "),
+        num("processed "),
+        num("dropped "),
+        num("errors "),
+    ]
 }
 
 /// Runs a Python peer script with `args` on domain `domain`; it must exit 0.
 pub fn run_peer(python: &Path, script: &str, domain: u16, args: &[&Path], node: &NodeProc) {
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/py").join(script);
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/py")
+        .join(script);
     let out = Command::new(python)
         .arg(&script)
         .args(args)
@@ -103,7 +113,10 @@ pub fn have_msgs(python: &Path, test: &str) -> bool {
             "{test}: NOT RUN: contour_grouping_msgs does not import (build msgs/ with \
              ../shared/ros/build-msgs.sh and eval its export line, as .ci/test does)"
         );
-        assert!(std::env::var("CG_REQUIRE_PEERS").as_deref() != Ok("1"), "{why}");
+        assert!(
+            std::env::var("CG_REQUIRE_PEERS").as_deref() != Ok("1"),
+            "{why}"
+        );
         eprintln!("{why}");
     }
     ok
@@ -219,8 +232,13 @@ pub struct Heads(pub std::collections::BTreeMap<(String, usize, usize), Vec<Pose
 
 impl Observer for Heads {
     fn step(&mut self, step: &StepView<'_>) {
-        let heads = step.particles.iter().filter_map(|p| head_pose(&p.walk, 1.0)).collect();
-        self.0.insert((step.model.to_string(), step.path, step.start), heads);
+        let heads = step
+            .particles
+            .iter()
+            .filter_map(|p| head_pose(&p.walk, 1.0))
+            .collect();
+        self.0
+            .insert((step.model.to_string(), step.path, step.start), heads);
     }
 }
 
@@ -245,8 +263,13 @@ pub fn markers_of<'a>(got: &'a Value, stamp: Time) -> &'a Value {
 }
 
 fn close(a: f64, b: &Value, what: &str) {
-    let b = b.as_f64().unwrap_or_else(|| panic!("{what}: {b} is not a number"));
-    assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "{what}: want {a}, got {b}");
+    let b = b
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: {b} is not a number"));
+    assert!(
+        (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
+        "{what}: want {a}, got {b}"
+    );
 }
 
 /// Checks the markers rclpy received for one frame against what the node had to send:
@@ -259,7 +282,11 @@ pub fn check_markers(got: &Value, header: &Header, result: &FrameResult, style: 
     for (r, w) in rec.iter().zip(&want) {
         let what = format!("marker {}/{}", w.ns, w.id);
         assert_eq!(r["frame_id"], json!(header.frame_id), "{what} frame_id");
-        assert_eq!(r["stamp"], json!([header.stamp.sec, header.stamp.nanosec]), "{what} stamp");
+        assert_eq!(
+            r["stamp"],
+            json!([header.stamp.sec, header.stamp.nanosec]),
+            "{what} stamp"
+        );
         assert_eq!(r["ns"], json!(w.ns), "{what}");
         assert_eq!(r["id"], json!(w.id), "{what}");
         assert_eq!(r["type"], json!(w.type_), "{what}");
