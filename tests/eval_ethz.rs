@@ -22,8 +22,9 @@ fn counts_of_the_dev_split() {
         .collect();
     assert_eq!(per_class, vec![27, 34, 60, 32, 23]);
     assert_eq!(ds.images.len(), 176);
-    let instances: usize = Class::ALL.iter().map(|&c| ds.instances(c)).sum();
-    assert_eq!(instances, 200);
+    let instances: Vec<usize> = Class::ALL.iter().map(|&c| ds.instances(c)).collect();
+    assert_eq!(instances, vec![31, 38, 64, 43, 24]);
+    assert_eq!(instances.iter().sum::<usize>(), 200);
     for class in Class::ALL {
         assert!(ds.model_path(class).is_file(), "{}", class.model_file());
     }
