@@ -70,7 +70,7 @@ pub fn build_models(
 /// Work is handed out image by image (the edge map is read once and all models run on it);
 /// results are stored by image index, so they do not depend on `jobs` or on scheduling.
 /// `progress(done, total)` is called after each image. The first error (in image order)
-/// is returned.
+/// is returned; a panic in the pipeline becomes an error naming the image.
 pub fn run_all(
     dataset: &Dataset,
     models: &[ClassModel],
@@ -95,7 +95,19 @@ pub fn run_all(
                     if i >= total {
                         break;
                     }
-                    let result = run_image(dataset, i, models, &pipelines);
+                    let run = || run_image(dataset, i, models, &pipelines);
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
+                        .unwrap_or_else(|panic| {
+                            let why = panic
+                                .downcast_ref::<String>()
+                                .map(String::as_str)
+                                .or_else(|| panic.downcast_ref::<&str>().copied())
+                                .unwrap_or("unknown cause");
+                            Err(Error::input(
+                                dataset.images[i].edges_path.display().to_string(),
+                                format!("the pipeline panicked: {why}"),
+                            ))
+                        });
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
