@@ -16,7 +16,7 @@ pub mod report;
 mod thin;
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use crate::error::{Error, Result};
 use crate::grouping::{Detection, FrameInput, NoObserver, Pipeline};
@@ -69,8 +69,9 @@ pub fn build_models(
 ///
 /// Work is handed out image by image (the edge map is read once and all models run on it);
 /// results are stored by image index, so they do not depend on `jobs` or on scheduling.
-/// `progress(done, total)` is called after each image. The first error (in image order)
-/// is returned; a panic in the pipeline becomes an error naming the image.
+/// `progress(done, total)` is called after each image. After an error no new image is
+/// started, and the first error in image order is returned; a panic in the pipeline becomes
+/// an error naming the image.
 pub fn run_all(
     dataset: &Dataset,
     models: &[ClassModel],
@@ -85,6 +86,7 @@ pub fn run_all(
     let total = dataset.images.len();
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
     let slots: Mutex<Vec<Option<Result<Vec<PairResult>>>>> =
         Mutex::new((0..total).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -92,7 +94,7 @@ pub fn run_all(
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= total {
+                    if i >= total || failed.load(Ordering::Relaxed) {
                         break;
                     }
                     let run = || run_image(dataset, i, models, &pipelines);
@@ -108,6 +110,7 @@ pub fn run_all(
                                 format!("the pipeline panicked: {why}"),
                             ))
                         });
+                    failed.fetch_or(result.is_err(), Ordering::Relaxed);
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
@@ -116,14 +119,15 @@ pub fn run_all(
     });
     let slots = slots.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut pairs = Vec::with_capacity(total * models.len());
+    let mut skipped = None;
     for (i, slot) in slots.into_iter().enumerate() {
-        let result = slot.ok_or_else(|| {
-            Error::input(
-                dataset.images[i].id(),
-                "was not processed (a worker panicked)",
-            )
-        })?;
-        pairs.extend(result?);
+        match slot {
+            Some(result) => pairs.extend(result?),
+            None => skipped = skipped.or(Some(i)),
+        }
+    }
+    if let Some(i) = skipped {
+        return Err(Error::input(dataset.images[i].id(), "was not processed"));
     }
     Ok(pairs)
 }
