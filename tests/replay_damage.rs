@@ -12,11 +12,9 @@ use std::sync::atomic::AtomicBool;
 
 use contour_grouping::interfaces::{self, Header, PoseStamped, RosMessage, Time};
 use contour_grouping::replay::bagmaker::{FrameFormat, encode_frame};
-use contour_grouping::replay::{
-    FrameSettings, Layout, ReplayOptions, ReplaySummary, messages::IMAGE_TYPE,
-};
+use contour_grouping::replay::{Layout, ReplayOptions, ReplaySummary, messages::IMAGE_TYPE};
 use contour_grouping::{Params, Pipeline, synth};
-use replay_util::{LIMITS, bag, replay, spec, valid_mcap};
+use replay_util::{bag, replay, spec, valid_mcap};
 
 const IMAGE_TOPIC: &str = "/camera/image_raw";
 const START_NS: u64 = 1_700_000_000_000_000_000;
@@ -112,21 +110,8 @@ fn chunk_of_frame(path: &Path, i: usize) -> (u64, u64) {
 fn run(input: &Path, output: &Path) -> ReplaySummary {
     let pipeline = Pipeline::new(Params::default(), Vec::new()).unwrap();
     let options = ReplayOptions {
-        input: input.to_path_buf(),
-        output: output.to_path_buf(),
-        layout: Layout::File,
-        topics: Vec::new(),
-        passthrough: true,
         jobs: 2,
-        node: "/contour_grouping".into(),
-        frame: FrameSettings {
-            limits: LIMITS,
-            style: interfaces::MarkerStyle {
-                metres_per_pixel: 0.001,
-                line_width_px: 2.0,
-                text_height_px: 14.0,
-            },
-        },
+        ..ReplayOptions::new(input, output)
     };
     contour_grouping::replay::replay(&options, &pipeline, &AtomicBool::new(false), &|_| {}).unwrap()
 }

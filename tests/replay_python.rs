@@ -18,11 +18,7 @@ use replay_util::{Expected, bag, expected, mcap_of, ok, pipeline, python_json, r
 use serde_json::Value;
 
 /// The marker style of the replay binary's defaults.
-const STYLE: MarkerStyle = MarkerStyle {
-    metres_per_pixel: 0.001,
-    line_width_px: 2.0,
-    text_height_px: 14.0,
-};
+const STYLE: MarkerStyle = contour_grouping::replay::DEFAULT_FRAME_SETTINGS.style;
 
 fn header_json(h: &Header) -> Value {
     serde_json::json!([h.stamp.sec, h.stamp.nanosec, h.frame_id])

@@ -9,7 +9,9 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{Context, bail};
 use contour_grouping::interfaces::{ImageLimits, MarkerStyle};
 use contour_grouping::replay::bagmaker::{BagSpec, FrameFormat, make_bag};
-use contour_grouping::replay::{FrameSettings, Layout, Progress, ReplayOptions, ReplaySummary};
+use contour_grouping::replay::{
+    DEFAULT_FRAME_SETTINGS, FrameSettings, Layout, Progress, ReplayOptions, ReplaySummary,
+};
 use contour_grouping::synth::{Placement, SceneSpec};
 use contour_grouping::{Params, Pipeline, ShapeModel, model};
 
@@ -46,7 +48,7 @@ pub struct RunArgs {
     #[arg(long = "topic", value_name = "TOPIC")]
     pub topics: Vec<String>,
     /// Shape model: builtin:NAME, a model .json, a drawing, or a folder of .json models
-    /// (repeatable); default: the models in config/models/.
+    /// (repeatable); default: the models in config/models/ (builtin:bottle without it).
     #[arg(long = "model", value_name = "MODEL")]
     pub models: Vec<String>,
     #[command(flatten)]
@@ -64,17 +66,21 @@ pub struct RunArgs {
     #[arg(long, default_value = "/contour_grouping")]
     pub node: String,
     /// Metres per image pixel of the markers (x right, y down in the image's frame).
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = DEFAULT_FRAME_SETTINGS.style.metres_per_pixel)]
     pub metres_per_pixel: f64,
     /// Width of the marker lines (pixels).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = DEFAULT_FRAME_SETTINGS.style.line_width_px)]
     pub line_width_px: f64,
     /// Height of the marker labels (pixels).
-    #[arg(long, default_value_t = 14.0)]
+    #[arg(long, default_value_t = DEFAULT_FRAME_SETTINGS.style.text_height_px)]
     pub text_height_px: f64,
     /// Largest image (width * height) decoded; bigger frames are skipped.
-    #[arg(long, default_value_t = 16 << 20)]
+    #[arg(long, default_value_t = DEFAULT_FRAME_SETTINGS.limits.max_pixels)]
     pub max_pixels: u64,
+    /// Process every N-th image of each topic (the others are only copied), e.g. to sample a
+    /// long recording.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub every: usize,
     /// One Rerun recording of all frames (frames then run one at a time, in bag order).
     #[command(flatten)]
     pub rerun: RerunArgs,
@@ -202,17 +208,17 @@ fn make(args: MakeBagArgs) -> anyhow::Result<()> {
 
 /// The models to search for: each spec is `builtin:NAME` (a built-in silhouette), a model
 /// `.json`, a drawing or mask image (built like `contour_grouping model`), or a folder of
-/// `.json` models; no spec: the models in `config/models/`.
+/// `.json` models. No spec: the models in `config/models/`, or, where that folder is
+/// missing, the built-in bottle (the live node's default).
 pub fn load_models(specs: &[String], params: &Params) -> anyhow::Result<Vec<ShapeModel>> {
     let specs: Vec<String> = if specs.is_empty() {
         let dir = super::demo::repo_path("config/models");
-        if !dir.is_dir() {
-            bail!(
-                "no --model given and the default models folder {} does not exist",
-                dir.display()
-            );
+        if dir.is_dir() {
+            vec![dir.display().to_string()]
+        } else {
+            tracing::info!("{} not found: using builtin:bottle", dir.display());
+            vec!["builtin:bottle".to_string()]
         }
-        vec![dir.display().to_string()]
     } else {
         specs.to_vec()
     };
@@ -285,7 +291,11 @@ pub fn replay_with(args: &RunArgs) -> anyhow::Result<ReplaySummary> {
                 text_height_px: args.text_height_px,
             },
         },
+        every: args.every,
     };
+    if args.every == 0 {
+        bail!("--every must be at least 1");
+    }
     let stop = interrupt_flag()?;
     let bar = progress_bar();
     let on_progress = |p: Progress| {

@@ -151,6 +151,25 @@ pub struct FrameSettings {
     pub style: MarkerStyle,
 }
 
+/// The live node's defaults (`config/node.yaml`): 1 mm per pixel, 2 px lines, 14 px labels,
+/// images up to 16 Mpixel.
+pub const DEFAULT_FRAME_SETTINGS: FrameSettings = FrameSettings {
+    limits: ImageLimits {
+        max_pixels: 16 << 20,
+    },
+    style: MarkerStyle {
+        metres_per_pixel: 0.001,
+        line_width_px: 2.0,
+        text_height_px: 14.0,
+    },
+};
+
+impl Default for FrameSettings {
+    fn default() -> Self {
+        DEFAULT_FRAME_SETTINGS
+    }
+}
+
 /// The serialized results of one frame.
 #[derive(Debug, Clone)]
 pub struct FrameOutput {

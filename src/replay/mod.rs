@@ -15,7 +15,7 @@ pub mod rosbag2;
 pub mod run;
 pub mod writer;
 
-pub use messages::{FrameOutput, FrameSettings, ResultTopics, Skip};
+pub use messages::{DEFAULT_FRAME_SETTINGS, FrameOutput, FrameSettings, ResultTopics, Skip};
 pub use reader::{BagReader, ChannelInfo, Event, Problem, RawMessage, SchemaInfo, TopicInfo};
 pub use run::{Progress, ReplayOptions, ReplaySummary, replay, replay_observed};
 pub use writer::{BagWriter, Layout, Recorded};

@@ -42,6 +42,26 @@ pub struct ReplayOptions {
     pub node: String,
     /// Image size limits and marker drawing.
     pub frame: FrameSettings,
+    /// Process every `every`-th image of each topic (1 = all); the others are only copied.
+    pub every: usize,
+}
+
+impl ReplayOptions {
+    /// Every image topic of `input` into the file `output`, input copied, one job, the
+    /// node's namespace and drawing defaults.
+    pub fn new(input: impl Into<PathBuf>, output: impl Into<PathBuf>) -> Self {
+        ReplayOptions {
+            input: input.into(),
+            output: output.into(),
+            layout: Layout::File,
+            topics: Vec::new(),
+            passthrough: true,
+            jobs: 1,
+            node: "/contour_grouping".into(),
+            frame: FrameSettings::default(),
+            every: 1,
+        }
+    }
 }
 
 /// Progress as the replay goes: bytes read of all, frames done.
@@ -196,7 +216,7 @@ pub fn replay_observed(
             read_all(
                 reader,
                 image_topics,
-                options.passthrough,
+                (options.passthrough, options.every.max(1)),
                 stop,
                 position,
                 item_tx,
@@ -236,13 +256,14 @@ pub fn replay_observed(
 fn read_all(
     mut reader: BagReader,
     image_topics: &[String],
-    passthrough: bool,
+    (passthrough, every): (bool, usize),
     stop: &AtomicBool,
     position: &std::sync::atomic::AtomicU64,
     items: SyncSender<Item>,
     jobs: SyncSender<Job>,
 ) {
     let mut kinds: std::collections::HashMap<usize, Option<usize>> = Default::default();
+    let mut seen = vec![0usize; image_topics.len()];
     while let Some(event) = reader.next_event() {
         if stop.load(Ordering::Relaxed) {
             break;
@@ -257,7 +278,11 @@ fn read_all(
                     .entry(key)
                     .or_insert_with(|| image_index(&m.channel, image_topics));
                 let message = Arc::new(m);
-                match topic {
+                let chosen = topic.filter(|&t| {
+                    seen[t] += 1;
+                    (seen[t] - 1) % every == 0
+                });
+                match chosen {
                     Some(topic) => {
                         let (reply, result) = sync_channel(1);
                         let job = Job {

@@ -22,9 +22,7 @@ use super::common;
 pub const MODEL: &str = "swan";
 
 /// The limits the replay binary uses by default.
-pub const LIMITS: ImageLimits = ImageLimits {
-    max_pixels: 16 << 20,
-};
+pub const LIMITS: ImageLimits = contour_grouping::replay::DEFAULT_FRAME_SETTINGS.limits;
 
 /// A small sequence: a swan moving right through clutter.
 pub fn spec(frames: usize, format: FrameFormat) -> BagSpec {
