@@ -130,24 +130,37 @@ fn crop(part: &GrayImage) -> (GrayImage, (i64, i64)) {
 }
 
 /// Segment label of every border pixel: outer-border arcs between consecutive convex DCE
-/// vertices, then one label per hole.
-fn segment_labels(b: &Borders, convex_idx: &[usize], w: usize, h: usize) -> Vec<Option<u32>> {
-    let mut labels = vec![None; w * h];
+/// vertices, then one label per hole. Also flags the border pixels that the border passes
+/// more than once with different labels (one pixel wide parts: skeleton by themselves).
+fn segment_labels(
+    b: &Borders,
+    convex_idx: &[usize],
+    w: usize,
+    h: usize,
+) -> (Vec<Option<u32>>, Vec<bool>) {
+    let mut labels: Vec<Option<u32>> = vec![None; w * h];
+    let mut multi = vec![false; w * h];
+    let mut set = |k: usize, l: u32| {
+        if labels[k].is_some_and(|old| old != l) {
+            multi[k] = true;
+        }
+        labels[k] = Some(l);
+    };
     let m = convex_idx.len();
     let n = b.outer.len();
     for (i, p) in b.outer.iter().enumerate() {
         // Arc j covers [v_j, v_{j+1}); indices before v_0 belong to the last arc.
         let j = convex_idx.partition_point(|&v| v <= i);
         let seg = if j == 0 { m.saturating_sub(1) } else { j - 1 };
-        labels[p.1 as usize * w + p.0 as usize] = Some(seg as u32);
+        set(p.1 as usize * w + p.0 as usize, seg as u32);
     }
     debug_assert!(n > 0);
     for (k, hole) in b.holes.iter().enumerate() {
         for p in hole {
-            labels[p.1 as usize * w + p.0 as usize] = Some((m + k) as u32);
+            set(p.1 as usize * w + p.0 as usize, (m + k) as u32);
         }
     }
-    labels
+    (labels, multi)
 }
 
 /// Fails when one inscribed disk covers nearly the whole shape (a disk-like shape: its
@@ -257,8 +270,12 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
             ),
         ));
     }
-    let labels = segment_labels(&borders, &convex_idx, w, h);
+    let (labels, multi) = segment_labels(&borders, &convex_idx, w, h);
     let mut grid = prune::mark(&inside, &ft, &labels);
+    for (g, m) in grid.iter_mut().zip(&multi) {
+        *g |= *m;
+    }
+    prune::fill_gaps(&mut grid, &inside, &is_border, w, h);
     // Branches end at their convex vertices (Bai et al. 2007, Sect. 3): thinning keeps them.
     let mut anchors = vec![false; w * h];
     for &i in &convex_idx {
@@ -278,6 +295,8 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
             &ft,
             &graph,
             p.ligature_ratio,
+            p.ligature_area,
+            p.ligature_share,
         );
         if removed == 0 {
             break;

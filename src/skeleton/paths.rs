@@ -24,14 +24,114 @@ pub fn radius_at(ft: &FeatureTransform, inside: &[bool], x: f64, y: f64) -> f64 
     (top * (1.0 - fy) + bottom * fy + 0.5).max(0.5)
 }
 
-/// One round of ligature removal; returns how many branches were removed.
+/// A subtree hanging off junction `j` through branch `b`: its branches, nodes, end points,
+/// and its depth (longest path length from `j`). `None` when that side closes a loop.
+struct Subtree {
+    branches: Vec<usize>,
+    nodes: Vec<usize>,
+    ends: Vec<usize>,
+    depth: f64,
+}
+
+fn subtree(graph: &Graph, lengths: &[f64], j: usize, b: usize) -> Option<Subtree> {
+    let start = graph.branches[b].other(j);
+    if start == j {
+        return None;
+    }
+    let mut seen = vec![false; graph.nodes.len()];
+    seen[j] = true;
+    seen[start] = true;
+    let mut out = Subtree {
+        branches: vec![b],
+        nodes: vec![start],
+        ends: Vec::new(),
+        depth: 0.0,
+    };
+    let mut stack = vec![(start, lengths[b], b)];
+    while let Some((n, d, via)) = stack.pop() {
+        out.depth = out.depth.max(d);
+        if graph.nodes[n].kind == NodeKind::End {
+            out.ends.push(n);
+            continue;
+        }
+        for (e, br) in graph.branches.iter().enumerate() {
+            if e == via || (br.a != n && br.b != n) {
+                continue;
+            }
+            let m = br.other(n);
+            if m == n || seen[m] {
+                return None;
+            }
+            seen[m] = true;
+            out.branches.push(e);
+            out.nodes.push(m);
+            stack.push((m, d + lengths[e], e));
+        }
+    }
+    Some(out)
+}
+
+/// Pixels of the shape inside the maximal disks of the subtree's skeleton pixels but outside
+/// the junction's own disk: what the subtree adds to the reconstruction.
+fn added_area(
+    ft: &FeatureTransform,
+    inside: &[bool],
+    graph: &Graph,
+    t: &Subtree,
+    j: usize,
+    r_j: f64,
+) -> f64 {
+    let w = graph.w;
+    let h = inside.len() / w;
+    let jp = graph.nodes[j].pixels[0];
+    let (jx, jy) = ((jp % w) as f64, (jp / w) as f64);
+    let disks: Vec<(f64, f64, f64)> = t
+        .branches
+        .iter()
+        .flat_map(|&e| graph.branches[e].pixels.iter())
+        .map(|&p| {
+            let (x, y) = (p % w, p / w);
+            (x as f64, y as f64, ft.dist(x, y) + 0.5)
+        })
+        .collect();
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for &(x, y, r) in &disks {
+        x0 = x0.min(x - r);
+        y0 = y0.min(y - r);
+        x1 = x1.max(x + r);
+        y1 = y1.max(y + r);
+    }
+    let clampx = |v: f64| v.clamp(0.0, (w - 1) as f64) as usize;
+    let clampy = |v: f64| v.clamp(0.0, (h - 1) as f64) as usize;
+    let mut count = 0usize;
+    for y in clampy(y0.floor())..=clampy(y1.ceil()) {
+        for x in clampx(x0.floor())..=clampx(x1.ceil()) {
+            let (fx, fy) = (x as f64, y as f64);
+            if !inside[y * w + x] || (fx - jx).hypot(fy - jy) <= r_j {
+                continue;
+            }
+            if disks
+                .iter()
+                .any(|&(dx, dy, r)| (fx - dx).hypot(fy - dy) <= r)
+            {
+                count += 1;
+            }
+        }
+    }
+    count as f64
+}
+
+/// One round of ligature removal; returns how many subtrees were removed.
 ///
-/// Departure from Bai et al. 2007, who keep a branch to every convex DCE vertex: a terminal
-/// branch shorter than `ratio` times the radius at its junction adds almost nothing to the
-/// reconstruction (a rectangle's corner branches have ratio sqrt 2) and is removed. Where
-/// this leaves a junction with a single branch, that branch is prolonged along its own
-/// direction to the contour, so every path still starts and ends on the contour; where all
-/// branches of a junction qualify, the two longest stay.
+/// Departure from Bai et al. 2007, who keep a branch to every convex DCE vertex: a subtree
+/// hanging off a junction whose maximal disks add fewer than `share` of the shape's area to
+/// the junction's own disk, or whose depth is below `ratio` times the junction's radius `r`
+/// and whose disks add fewer than `area * r^2` pixels, adds almost nothing to the
+/// reconstruction (a rectangle's corner branches: depth sqrt 2 r, area (1 - pi/4) r^2) and
+/// is removed, the smallest depth-to-radius ratios first. Where this leaves a junction with a single
+/// branch, that branch is prolonged along its own direction to the contour, so every path
+/// still starts and ends on the contour. Two end points always remain, and a junction is
+/// never reduced to a single terminal branch (its two last branches stay as one path).
 pub fn remove_ligatures(
     grid: &mut [bool],
     anchors: &mut [bool],
@@ -39,62 +139,110 @@ pub fn remove_ligatures(
     ft: &FeatureTransform,
     graph: &Graph,
     ratio: f64,
+    area: f64,
+    share: f64,
 ) -> usize {
     let w = graph.w;
-    let mut removed = 0;
+    let shape_area = inside.iter().filter(|&&b| b).count() as f64;
+    let lengths: Vec<f64> = graph.branches.iter().map(|b| b.length(w)).collect();
+    let radius: Vec<f64> = graph
+        .nodes
+        .iter()
+        .map(|n| {
+            n.pixels
+                .iter()
+                .map(|&p| ft.dist(p % w, p / w) + 0.5)
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let mut cands: Vec<(f64, usize, usize, Subtree)> = Vec::new();
     for (j, node) in graph.nodes.iter().enumerate() {
         if node.kind != NodeKind::Junction {
             continue;
         }
-        let r_j = node
-            .pixels
-            .iter()
-            .map(|&p| ft.dist(p % w, p / w) + 0.5)
-            .fold(0.0, f64::max);
-        let at_j: Vec<usize> = (0..graph.branches.len())
-            .filter(|&b| graph.branches[b].a == j || graph.branches[b].b == j)
-            .collect();
-        let terminal = |b: usize| {
-            let br = &graph.branches[b];
-            br.a != br.b && graph.nodes[br.other(j)].kind == NodeKind::End
-        };
-        let mut short: Vec<usize> = at_j
-            .iter()
-            .copied()
-            .filter(|&b| terminal(b) && graph.branches[b].length(w) < ratio * r_j)
-            .collect();
-        if short.is_empty() {
+        for (b, br) in graph.branches.iter().enumerate() {
+            if br.a != j && br.b != j {
+                continue;
+            }
+            if let Some(t) = subtree(graph, &lengths, j, b)
+                && {
+                    let added = added_area(ft, inside, graph, &t, j, radius[j]);
+                    added < share * shape_area
+                        || (t.depth < ratio * radius[j] && added < area * radius[j].powi(2))
+                }
+            {
+                cands.push((t.depth / radius[j], j, b, t));
+            }
+        }
+    }
+    cands.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+    let mut deg: Vec<usize> = (0..graph.nodes.len()).map(|n| graph.degree(n)).collect();
+    let mut branch_gone = vec![false; graph.branches.len()];
+    let mut node_gone = vec![false; graph.nodes.len()];
+    let mut ends = graph.ends().len();
+    let mut touched = Vec::new();
+    let mut removed = 0;
+    for (_, j, b, t) in &cands {
+        let (j, b) = (*j, *b);
+        if branch_gone[b] || node_gone[j] {
             continue;
         }
-        let degree = graph.degree(j);
-        if short.len() >= degree {
-            // All branches are short terminal ones: keep the two longest as a path.
-            short.sort_by(|&a, &b| {
-                graph.branches[b]
-                    .length(w)
-                    .total_cmp(&graph.branches[a].length(w))
-            });
-            short.drain(..2.min(short.len()));
+        // End points lost: live ones in the subtree, and junctions inside it that were to
+        // become end points by prolongation.
+        let lost = t.ends.iter().filter(|&&e| !node_gone[e]).count()
+            + t.nodes
+                .iter()
+                .filter(|&&n| !node_gone[n] && deg[n] == 1 && touched.contains(&n))
+                .count();
+        let new_deg = deg[j] - 1;
+        if new_deg == 0 {
+            continue;
         }
-        for &b in &short {
-            // Clear the branch beyond the junction's own pixels.
-            for &p in &graph.branches[b].pixels {
-                if !node.pixels.contains(&p) {
+        if new_deg == 1 {
+            let rest = (0..graph.branches.len()).find(|&e| {
+                e != b && !branch_gone[e] && (graph.branches[e].a == j || graph.branches[e].b == j)
+            });
+            let terminal =
+                rest.is_some_and(|e| graph.nodes[graph.branches[e].other(j)].kind == NodeKind::End);
+            if terminal {
+                continue;
+            }
+        }
+        if ends + usize::from(new_deg == 1) < lost + 2 {
+            continue;
+        }
+        let keep = &graph.nodes[j].pixels;
+        for &e in &t.branches {
+            branch_gone[e] = true;
+            for &p in &graph.branches[e].pixels {
+                if !keep.contains(&p) {
                     grid[p] = false;
                     anchors[p] = false;
                 }
             }
-            removed += 1;
         }
-        if degree - short.len() == 1 {
-            let rest = at_j
-                .iter()
-                .copied()
-                .find(|b| !short.contains(b))
-                .expect("one branch remains");
-            if let Some(tip) = prolong(grid, inside, &graph.branches[rest], j, r_j, w) {
-                anchors[tip] = true;
+        for &n in &t.nodes {
+            node_gone[n] = true;
+            for &p in &graph.nodes[n].pixels {
+                grid[p] = false;
+                anchors[p] = false;
             }
+        }
+        // A junction left with one branch becomes an end point (it is prolonged below).
+        ends = ends + usize::from(new_deg == 1) - lost;
+        deg[j] = new_deg;
+        touched.push(j);
+        removed += 1;
+    }
+    for j in touched {
+        if deg[j] != 1 || node_gone[j] {
+            continue;
+        }
+        let rest = (0..graph.branches.len())
+            .find(|&e| !branch_gone[e] && (graph.branches[e].a == j || graph.branches[e].b == j))
+            .expect("one branch remains");
+        if let Some(tip) = prolong(grid, inside, &graph.branches[rest], j, radius[j], w) {
+            anchors[tip] = true;
         }
     }
     removed

@@ -57,6 +57,40 @@ pub fn mark(inside: &[bool], ft: &FeatureTransform, labels: &SegmentLabels) -> V
     out
 }
 
+/// Fills the gaps of the marked band: unmarked pixels enclosed by marked ones that reach
+/// neither the background nor a border pixel (4-connected). Without this, thinning would
+/// keep a small loop around each such gap; loops around the shape's holes stay, since a
+/// hole's border pixels are reachable inside them.
+pub fn fill_gaps(grid: &mut [bool], inside: &[bool], is_border: &[bool], w: usize, h: usize) {
+    let mut reach = vec![false; w * h];
+    let mut stack: Vec<usize> = (0..w * h)
+        .filter(|&i| !grid[i] && (!inside[i] || is_border[i]))
+        .collect();
+    for &i in &stack {
+        reach[i] = true;
+    }
+    while let Some(i) = stack.pop() {
+        let (x, y) = (i % w, i / w);
+        let next = [
+            (x > 0).then(|| i - 1),
+            (x + 1 < w).then(|| i + 1),
+            (y > 0).then(|| i - w),
+            (y + 1 < h).then(|| i + w),
+        ];
+        for j in next.into_iter().flatten() {
+            if !grid[j] && !reach[j] {
+                reach[j] = true;
+                stack.push(j);
+            }
+        }
+    }
+    for i in 0..w * h {
+        if !grid[i] && !reach[i] {
+            grid[i] = true;
+        }
+    }
+}
+
 /// Offsets of the 8 neighbours, counter-clockwise from east (x right, y down: "north" is -y).
 pub const RING: [(i32, i32); 8] = [
     (1, 0),
