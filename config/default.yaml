@@ -31,7 +31,9 @@ model:                      # Sects. 1, 7: shape model
   dce_vertices: 12          # discrete curve evolution stops at this many contour vertices
   samples: 50               # N equidistant points per skeleton path (the paper: 50)
   dce_min_relevance: 0.005  # DCE also deletes, below dce_vertices, vertices less relevant than this
-  ligature_ratio: 1.6       # terminal branch shorter than this * its junction radius: removed
+  ligature_ratio: 1.6       # side branch shallower than this * its junction radius ...
+  ligature_area: 0.35       # ... adding less than this * radius^2 to the junction's disk: removed
+  ligature_share: 0.02      # side branch adding less than this fraction of the shape's area: removed
   hole_min_fraction: 0.01   # holes smaller than this fraction of the shape's area are filled
   degenerate_disk_fraction: 0.9  # one inscribed disk covers this much of the shape: no model (disk-like)
   path_smoothing: 2         # path points smoothed over this many skeleton pixels either side

@@ -137,9 +137,13 @@ pub struct ModelParams {
     /// DCE keeps deleting vertices, below `dce_vertices`, while the least relevance
     /// K = beta*l1*l2/(l1+l2) (lengths relative to the perimeter) is below this.
     pub dce_min_relevance: f64,
-    /// A terminal skeleton branch shorter than this times its junction's radius is a
-    /// ligature and is removed (a rectangle's corner branches: sqrt 2).
+    /// A side subtree of the skeleton shallower than this times its junction's radius ...
     pub ligature_ratio: f64,
+    /// ... and whose maximal disks add less than this times the junction radius squared to
+    /// the junction's own disk (a rectangle's corner: 1 - pi/4) is a ligature and removed.
+    pub ligature_area: f64,
+    /// A side subtree adding less than this fraction of the shape's area is removed anyway.
+    pub ligature_share: f64,
     /// Holes smaller than this fraction of the shape's area are filled.
     pub hole_min_fraction: f64,
     /// A shape whose largest inscribed disk covers at least this fraction of it is
@@ -165,6 +169,8 @@ impl Default for ModelParams {
             samples: 50,
             dce_min_relevance: 0.005,
             ligature_ratio: 1.6,
+            ligature_area: 0.35,
+            ligature_share: 0.02,
             hole_min_fraction: 0.01,
             degenerate_disk_fraction: 0.9,
             path_smoothing: 2,
@@ -470,6 +476,8 @@ impl Params {
         c.at_least("model.samples", m.samples, 2);
         c.non_negative("model.dce_min_relevance", m.dce_min_relevance);
         c.non_negative("model.ligature_ratio", m.ligature_ratio);
+        c.non_negative("model.ligature_area", m.ligature_area);
+        c.within("model.ligature_share", m.ligature_share, 0.0, 1.0);
         c.within("model.hole_min_fraction", m.hole_min_fraction, 0.0, 1.0);
         c.within(
             "model.degenerate_disk_fraction",
