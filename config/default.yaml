@@ -45,6 +45,7 @@ model:                      # Sects. 1, 7: shape model
 centers:                    # Sect. 4: center points
   epsilon: 4.0              # sample step along each segment (pixels)
   t_e: 2.0                  # T_e: max gap between the two projections on the bisector (pixels)
+  epsilon_rel: 0.15         # pair sample step = max(epsilon, this * pair gap / 2), T_e scaled alike
   max_wedge_deg: 100.0      # segment pairs opening wider than this (degrees) do not face each other
   parallel_sin: 0.001       # |sin| of the angle below this: treated as parallel
   min_radius: 3.0           # smallest disk radius of a center point (pixels)
@@ -60,9 +61,9 @@ filter:                     # Sects. 3, 6: Rao-Blackwellized SIR particle filter
   k: 10                     # K candidates per particle and step (eqs. 6-9)
   alpha: 0.05               # candidates need motion density above alpha * peak
   resample_threshold: 0.5   # resample when N_eff < this * N (eq. 10)
-  motion_sigma_xy: 0.35     # motion model: position std. dev., fraction of the path's mean radius
-  motion_sigma_r: 0.3       # motion model: radius std. dev., fraction of the path's mean radius
-  sigma3: 0.3               # sigma_3 of eq. (14): radius fit, fraction of the path's mean radius
+  motion_sigma_xy: 0.15     # motion model: position std. dev., fraction of the path's mean radius
+  motion_sigma_r: 0.2       # motion model: radius std. dev., fraction of the path's mean radius
+  sigma3: 0.25              # sigma_3 of eq. (14): radius fit, fraction of the path's mean radius
   miss_likelihood: 0.05     # likelihood of a step with no center point (a gap in the contour)
   max_rotation_deg: 30.0    # largest rotation of the object against the model (degrees)
 
@@ -78,4 +79,5 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   verify_weight: 0.7        # final score = this * verification + (1 - this) * walk likelihood
   outline_points: 200       # the model outline is resampled to this many points for verification
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
+  refine_top: 6             # only this many best hypotheses per model and image are refined
   bbox_from_contour: true   # box of the grouped contour (true) or of the placed model outline

@@ -66,7 +66,8 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 fn norm(a: [f64; 2]) -> f64 {
-    a[0].hypot(a[1])
+    // Plain sqrt: `hypot`'s overflow care costs several times more in the hot loops.
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
 /// Equidistant samples of a segment with step close to `eps`, both endpoints included.
@@ -174,32 +175,40 @@ pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> V
             {
                 continue;
             }
-            if segment_gap(&segments[i], &segments[j]) > reach {
+            let gap = segment_gap(&segments[i], &segments[j]);
+            if gap > reach {
                 continue;
             }
-            pair_centers(segments, i, j, p, range, &mut out);
+            // Departure (scale invariance): the sample step grows with the disk the pair
+            // can hold (about gap / 2), and T_e with it, so a large object does not yield
+            // quadratically more center points than a small one.
+            let step = p.epsilon.max(p.epsilon_rel * gap / 2.0);
+            pair_centers(segments, i, j, p, step, range, &mut out);
         }
     }
     out
 }
 
-/// The center points of one pair `(S_i, S_j)`, appended to `out`.
+/// The center points of one pair `(S_i, S_j)` sampled every `step` pixels (T_e scaled by
+/// `step / epsilon`), appended to `out`.
 pub fn pair_centers(
     segments: &[Segment],
     i: usize,
     j: usize,
     p: &CenterParams,
+    step: f64,
     range: RadiusRange,
     out: &mut Vec<CenterPoint>,
 ) {
+    let t_e = p.t_e * step / p.epsilon;
     let (s1, s2) = (&segments[i], &segments[j]);
     if s1.length() <= 0.0 || s2.length() <= 0.0 {
         return;
     }
     let (d1, d2) = (s1.direction(), s2.direction());
     let cos_max = (p.max_wedge_deg.to_radians() / 2.0).cos();
-    let (n1, h1) = samples(s1, p.epsilon);
-    let (n2, h2) = samples(s2, p.epsilon);
+    let (n1, h1) = samples(s1, step);
+    let (n2, h2) = samples(s2, step);
     let sin = cross(d1, d2);
     let parallel = sin.abs() <= p.parallel_sin;
     // Parametrise S2 by tau: its signed coordinate along d2 from Q (if parallel: along d1).
@@ -213,7 +222,7 @@ pub fn pair_centers(
     let dir2 = s2.direction();
     // Sample k of S2 sits at tau_a2 + k * step2 (step2 < 0 if S2 runs against d1).
     let step2 = if parallel { h2 * dot(dir2, d1) } else { h2 };
-    let band = 2.0 * p.t_e;
+    let band = 2.0 * t_e;
     for k1 in 0..=n1 {
         let p1 = [
             s1.a[0] + k1 as f64 * h1 * d1[0],
@@ -246,7 +255,7 @@ pub fn pair_centers(
                 let Some((c, e, axis)) = center_of(p1, d1, p2, d2, p.parallel_sin) else {
                     continue;
                 };
-                if e > p.t_e {
+                if e > t_e {
                     continue;
                 }
                 let (v1, v2) = (sub(p1, c), sub(p2, c));
@@ -271,15 +280,24 @@ pub fn pair_centers(
     }
 }
 
-/// A uniform grid over center positions: "which centers lie near (x, y)".
+/// A uniform grid over center positions and log-radius: "which centers lie near (x, y)
+/// with a radius in [r0, r1]".
 #[derive(Debug, Clone)]
 pub struct CenterIndex {
     cell: f64,
     cols: usize,
     rows: usize,
+    bins: usize,
     /// Center indices sorted by cell; `starts[k]..starts[k + 1]` are those of cell `k`.
     order: Vec<u32>,
     starts: Vec<u32>,
+}
+
+/// Radius bins are `RBIN` wide in log2(r): a factor of about 1.19.
+const RBIN: f64 = 0.25;
+
+fn rbin(r: f64, bins: usize) -> usize {
+    ((r.max(1.0).log2() / RBIN).floor() as usize).min(bins - 1)
 }
 
 impl CenterIndex {
@@ -287,12 +305,14 @@ impl CenterIndex {
     pub fn new(centers: &[CenterPoint], width: u32, height: u32, cell: f64) -> Self {
         let cols = ((width as f64 / cell).ceil() as usize).max(1);
         let rows = ((height as f64 / cell).ceil() as usize).max(1);
+        let rmax = centers.iter().map(|c| c.r).fold(1.0, f64::max);
+        let bins = rbin(rmax, usize::MAX) + 1;
         let key = |c: &CenterPoint| {
             let cx = ((c.pos[0] / cell).floor().max(0.0) as usize).min(cols - 1);
             let cy = ((c.pos[1] / cell).floor().max(0.0) as usize).min(rows - 1);
-            cy * cols + cx
+            (rbin(c.r, bins) * rows + cy) * cols + cx
         };
-        let mut counts = vec![0u32; cols * rows + 1];
+        let mut counts = vec![0u32; bins * cols * rows + 1];
         for c in centers {
             counts[key(c) + 1] += 1;
         }
@@ -310,6 +330,7 @@ impl CenterIndex {
             cell,
             cols,
             rows,
+            bins,
             order,
             starts: counts,
         }
@@ -317,18 +338,27 @@ impl CenterIndex {
 
     /// Calls `f(index)` for every center within the square of half-side `radius` around
     /// `(x, y)` (callers apply their own exact test).
-    pub fn near(&self, x: f64, y: f64, radius: f64, mut f: impl FnMut(usize)) {
+    pub fn near(&self, x: f64, y: f64, radius: f64, f: impl FnMut(usize)) {
+        self.near_r(x, y, radius, 0.0, f64::INFINITY, f);
+    }
+
+    /// Like [`CenterIndex::near`], visiting only radius bins that overlap `[r0, r1]` (some
+    /// centers just outside the range may come too).
+    pub fn near_r(&self, x: f64, y: f64, radius: f64, r0: f64, r1: f64, mut f: impl FnMut(usize)) {
+        if x + radius < 0.0 || y + radius < 0.0 || r1 < r0 {
+            return;
+        }
         let lo = |v: f64| ((v - radius) / self.cell).floor().max(0.0) as usize;
         let hi =
             |v: f64, n: usize| (((v + radius) / self.cell).floor().max(0.0) as usize).min(n - 1);
-        if x + radius < 0.0 || y + radius < 0.0 {
-            return;
-        }
-        for cy in lo(y)..=hi(y, self.rows) {
-            for cx in lo(x)..=hi(x, self.cols) {
-                let k = cy * self.cols + cx;
-                for &i in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
-                    f(i as usize);
+        let (b0, b1) = (rbin(r0, self.bins), rbin(r1.min(1e12), self.bins));
+        for b in b0..=b1 {
+            for cy in lo(y)..=hi(y, self.rows) {
+                for cx in lo(x)..=hi(x, self.cols) {
+                    let k = (b * self.rows + cy) * self.cols + cx;
+                    for &i in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
+                        f(i as usize);
+                    }
                 }
             }
         }

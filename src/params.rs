@@ -190,6 +190,9 @@ pub struct CenterParams {
     pub epsilon: f64,
     /// T_e: largest gap e between the two projections on the bisector (pixels).
     pub t_e: f64,
+    /// The sample step of a pair is `max(epsilon, epsilon_rel * gap / 2)` (gap: the pair's
+    /// distance), T_e scaled alike: centers per pair do not grow with the object's size.
+    pub epsilon_rel: f64,
     /// Largest opening (degrees) of the wedge between two segments that still face each
     /// other; wider wedges are corners of one contour, not two symmetric sides.
     pub max_wedge_deg: f64,
@@ -206,6 +209,7 @@ impl Default for CenterParams {
         CenterParams {
             epsilon: 4.0,
             t_e: 2.0,
+            epsilon_rel: 0.15,
             max_wedge_deg: 100.0,
             parallel_sin: 1e-3,
             min_radius: 3.0,
@@ -269,9 +273,9 @@ impl Default for FilterParams {
             k: 10,
             alpha: 0.05,
             resample_threshold: 0.5,
-            motion_sigma_xy: 0.35,
-            motion_sigma_r: 0.3,
-            sigma3: 0.3,
+            motion_sigma_xy: 0.15,
+            motion_sigma_r: 0.2,
+            sigma3: 0.25,
             miss_likelihood: 0.05,
             max_rotation_deg: 30.0,
         }
@@ -305,6 +309,8 @@ pub struct DetectionParams {
     pub outline_points: usize,
     /// Halvings of the step of the local search that refines a placement (0 = none).
     pub refine_rounds: usize,
+    /// Only this many best hypotheses per model and image are refined.
+    pub refine_top: usize,
     /// The box is that of the grouped contour (`true`) or of the placed model outline.
     pub bbox_from_contour: bool,
 }
@@ -323,6 +329,7 @@ impl Default for DetectionParams {
             verify_weight: 0.7,
             outline_points: 200,
             refine_rounds: 3,
+            refine_top: 6,
             bbox_from_contour: true,
         }
     }
@@ -492,6 +499,7 @@ impl Params {
         let ce = &self.centers;
         c.positive("centers.epsilon", ce.epsilon);
         c.non_negative("centers.t_e", ce.t_e);
+        c.non_negative("centers.epsilon_rel", ce.epsilon_rel);
         c.within("centers.max_wedge_deg", ce.max_wedge_deg, 0.0, 180.0);
         c.within("centers.parallel_sin", ce.parallel_sin, 0.0, 1.0);
         c.non_negative("centers.min_radius", ce.min_radius);

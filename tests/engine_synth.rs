@@ -142,10 +142,15 @@ fn thirty_percent_of_the_outline_missing() {
         "{:?} vs {truth:?}",
         best.bbox
     );
-    // Recall is measured against the visible part of the outline: 70% of it is there.
+    // Recall against the visible part of the outline (the faded 30% has no edges).
     let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
+    let t = &sc.truth.objects[0];
+    let r_visible = r * t.outline_pixels as f64 / t.visible_outline_pixels.max(1) as f64;
     assert!(p >= 0.9, "precision {p:.2}");
-    assert!(r >= 0.8 * 0.7 - 0.05, "recall {r:.2} of the whole outline");
+    assert!(
+        r_visible >= 0.8,
+        "recall {r_visible:.2} of the visible outline ({r:.2} of all)"
+    );
 }
 
 #[test]

@@ -24,6 +24,8 @@ pub mod proposal;
 pub mod resample;
 pub mod tree;
 
+use std::collections::HashMap;
+
 use rand::Rng;
 
 use crate::centers::{CenterIndex, CenterPoint};
@@ -66,6 +68,15 @@ pub struct Walk {
     pub quality: f64,
     /// Steps that landed on a center point (the start included).
     pub real_steps: usize,
+}
+
+/// What all particles on one leaf share in one step: the motion mean and sigmas, the
+/// candidates and the weight factor of eq. (6).
+struct Step {
+    mean: [f64; 3],
+    sigma: [f64; 2],
+    total: f64,
+    cands: Vec<Candidate>,
 }
 
 /// One particle: a leaf of the trajectory tree, its weight and its walking state.
@@ -161,60 +172,59 @@ pub fn run(
     let gate = motion::gate(f.alpha);
     let order = visiting_order(pts.len(), k0);
     let mut cands: Vec<Candidate> = Vec::new();
+    // C(c1, c2) depends on the two centers only: computed once per pair and run.
+    let mut memo: HashMap<(u32, u32), f64> = HashMap::new();
     for (t, &(m, pm)) in order.iter().enumerate() {
         let mut n_cands = 0;
+        // Particles on one leaf have one state (copies made by resampling): they share
+        // their candidates, and copies that draw the same next center share the new leaf,
+        // so the work per step follows the number of distinct hypotheses, not N.
+        let mut cache: HashMap<u32, Step> = HashMap::new();
+        let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::new();
         for part in particles.iter_mut() {
-            let (prev_pose, prev_last) = if m < k0 && pm == k0 {
-                part.anchor
-            } else {
-                (part.pose, part.last)
-            };
-            let fr = part.frame;
-            let mean = motion::predict(prev_pose, &pts[pm], &pts[m], &fr);
-            let unit = fr.scale * p.r_mean;
-            let (sxy, sr) = (f.motion_sigma_xy * unit, f.motion_sigma_r * unit);
-            cands.clear();
-            let reach = gate.sqrt() * sxy;
-            scene.index.near(mean[0], mean[1], reach, |j| {
-                let c = &scene.centers[j];
-                let d2 = motion::mahalanobis2(c.xyr(), mean, sxy, sr);
-                if d2 < gate {
-                    cands.push(Candidate {
-                        center: Some(j as u32),
-                        xyr: c.xyr(),
-                        likelihood: gauss(c.r - mean[2], f.sigma3 * unit),
-                        motion: motion::density(d2),
-                    });
+            let leaf = part.node;
+            let st = cache.entry(leaf).or_insert_with(|| {
+                let (mean, sxy, sr) = candidates(
+                    scene,
+                    pts,
+                    (m, pm, k0),
+                    &*part,
+                    p,
+                    gate,
+                    &mut cands,
+                    &mut memo,
+                );
+                let mass: f64 = cands.iter().map(Candidate::mass).sum();
+                n_cands += cands.len();
+                Step {
+                    mean,
+                    sigma: [sxy, sr],
+                    total: mass + f.miss_likelihood,
+                    cands: cands.clone(),
                 }
             });
-            // Smoothness is the costly term: evaluate it for the 2K best by motion and M.
-            proposal::keep_best(&mut cands, 2 * f.k);
-            if let Some(last) = prev_last {
-                let c1 = &scene.centers[last as usize];
-                for c in cands.iter_mut() {
-                    let c2 = &scene.centers[c.center.unwrap() as usize];
-                    c.likelihood *= smoothness(scene.segments, c1, c2, p.smoothness);
-                }
-            }
-            proposal::keep_best(&mut cands, f.k);
-            n_cands += cands.len();
-            let mass: f64 = cands.iter().map(Candidate::mass).sum();
-            let total = mass + f.miss_likelihood;
-            part.log_w += total.ln();
-            let pick = if rng.random::<f64>() * total < f.miss_likelihood {
+            part.log_w += st.total.ln();
+            let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
                 None
             } else {
-                proposal::draw(&cands, [sxy, sr], 1.0, rng)
+                proposal::draw(&st.cands, st.sigma, 1.0, rng)
             };
             let (center, pose, lik) = match pick {
-                Some(i) => (cands[i].center, cands[i].xyr, cands[i].likelihood),
-                None => (None, mean, f.miss_likelihood),
+                Some(i) => (st.cands[i].center, st.cands[i].xyr, st.cands[i].likelihood),
+                None => (None, st.mean, f.miss_likelihood),
             };
+            if let Some(child) = children.get(&(leaf, center)) {
+                *part = Particle {
+                    log_w: part.log_w,
+                    ..*child
+                };
+                continue;
+            }
             part.node = tree.push(TNode {
                 center,
                 pose,
                 model_index: m as u32,
-                parent: Some(part.node),
+                parent: Some(leaf),
             });
             part.pose = pose;
             part.quality += lik;
@@ -225,6 +235,7 @@ pub fn run(
                     .add([pts[m].x, pts[m].y], pts[m].r, [pose[0], pose[1]], pose[2]);
                 part.frame = refit(&part.fit, start.frame, p, f);
             }
+            children.insert((leaf, center), *part);
         }
         let mut log_w: Vec<f64> = particles.iter().map(|q| q.log_w).collect();
         let w = resample::normalise(&mut log_w);
@@ -292,4 +303,59 @@ fn refit(fit: &SimilarityFit, seed: Frame, p: RunParams<'_>, f: &FilterParams) -
         scale: scale.clamp(p.scale_range[0], p.scale_range[1]),
         theta,
     }
+}
+
+/// The candidates `x_j` of one particle for the step to model point `m` (from `pm`), into
+/// `cands`: center points inside the motion gate, their likelihood `C · M` (eqs. 13-15) and
+/// motion density, the best `K`. Returns the motion mean and its sigmas.
+fn candidates(
+    scene: Scene<'_>,
+    pts: &[crate::model::PathPoint],
+    (m, pm, k0): (usize, usize, usize),
+    part: &Particle,
+    p: RunParams<'_>,
+    gate: f64,
+    cands: &mut Vec<Candidate>,
+    memo: &mut HashMap<(u32, u32), f64>,
+) -> ([f64; 3], f64, f64) {
+    let f = p.filter;
+    let (prev_pose, prev_last) = if m < k0 && pm == k0 {
+        part.anchor
+    } else {
+        (part.pose, part.last)
+    };
+    let fr = part.frame;
+    let mean = motion::predict(prev_pose, &pts[pm], &pts[m], &fr);
+    let unit = fr.scale * p.r_mean;
+    let (sxy, sr) = (f.motion_sigma_xy * unit, f.motion_sigma_r * unit);
+    cands.clear();
+    let reach = gate.sqrt() * sxy;
+    let r_reach = gate.sqrt() * sr;
+    let (r0, r1) = (mean[2] - r_reach, mean[2] + r_reach);
+    scene.index.near_r(mean[0], mean[1], reach, r0, r1, |j| {
+        let c = &scene.centers[j];
+        let d2 = motion::mahalanobis2(c.xyr(), mean, sxy, sr);
+        if d2 < gate {
+            cands.push(Candidate {
+                center: Some(j as u32),
+                xyr: c.xyr(),
+                likelihood: gauss(c.r - mean[2], f.sigma3 * unit),
+                motion: motion::density(d2),
+            });
+        }
+    });
+    // Smoothness is the costly term: evaluate it for the 2K best by motion and M only.
+    proposal::keep_best(cands, 2 * f.k);
+    if let Some(last) = prev_last {
+        let c1 = &scene.centers[last as usize];
+        for c in cands.iter_mut() {
+            let j = c.center.expect("real candidate");
+            let sm = *memo.entry((last, j)).or_insert_with(|| {
+                smoothness(scene.segments, c1, &scene.centers[j as usize], p.smoothness)
+            });
+            c.likelihood *= sm;
+        }
+    }
+    proposal::keep_best(cands, f.k);
+    (mean, sxy, sr)
 }

@@ -24,7 +24,7 @@ impl Candidate {
 /// Keeps the `k` candidates of largest mass (ties broken by center index, deterministic).
 pub fn keep_best(cands: &mut Vec<Candidate>, k: usize) {
     if cands.len() > k {
-        cands.sort_unstable_by(|a, b| {
+        cands.select_nth_unstable_by(k - 1, |a, b| {
             b.mass()
                 .total_cmp(&a.mass())
                 .then_with(|| a.center.cmp(&b.center))
@@ -140,9 +140,8 @@ mod tests {
         assert!(hits > 150, "{hits}");
         let mut v = vec![cand(0, 0.0, 0.1), cand(1, 1.0, 0.9), cand(2, 2.0, 0.5)];
         keep_best(&mut v, 2);
-        assert_eq!(
-            v.iter().map(|c| c.center.unwrap()).collect::<Vec<_>>(),
-            vec![1, 2]
-        );
+        let mut kept: Vec<u32> = v.iter().map(|c| c.center.unwrap()).collect();
+        kept.sort_unstable();
+        assert_eq!(kept, vec![1, 2]);
     }
 }

@@ -36,8 +36,8 @@ fn along_outline(
         ];
         let mut best: Option<(f64, usize)> = None;
         for (i, (p, t)) in pts.iter().zip(tans).enumerate() {
-            let dist = (p[0] - q[0]).hypot(p[1] - q[1]);
-            if dist <= tol
+            let dist = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]);
+            if dist <= tol * tol
                 && (t[0] * d[1] - t[1] * d[0]).abs() <= sin_tol
                 && best.is_none_or(|(b, _)| dist < b)
             {

@@ -127,7 +127,7 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
             };
             let pl = placement_at(frame, [pk.x, pk.y], c.pos);
             let verdict =
-                verify::verify(fd.grid, outline, pl, p.detection.verify_tolerance, sin_tol);
+                verify::quick(fd.grid, outline, pl, p.detection.verify_tolerance, sin_tol);
             out.push(Seed {
                 start: Start {
                     model_index: plan.k0,
@@ -246,8 +246,9 @@ pub fn hypotheses(
     let outline = Outline::of(model, p.detection.outline_points);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
     let max_rot = p.filter.max_rotation_deg.to_radians();
-    let mut out = Vec::new();
-    for (si, seed) in seeds(fd, model, &outline, p).into_iter().enumerate() {
+    let mut pending = Vec::new();
+    let coarse = Outline::of(model, (p.detection.outline_points / 4).max(8));
+    for (si, seed) in seeds(fd, model, &coarse, p).into_iter().enumerate() {
         let main = walk(fd, model, 0, si, seed.start, p, rng, observer, steps);
         let mut fit = main.fit;
         let mut walks = vec![(0usize, main)];
@@ -266,16 +267,34 @@ pub fn hypotheses(
             aspect: 1.0,
             theta: theta.clamp(-max_rot, max_rot),
         };
-        let verdict = verify::refine(
+        let verdict = verify::verify(
             fd.grid,
             &outline,
             pl,
             p.detection.verify_tolerance,
             sin_tol,
-            max_rot,
-            p.detection.refine_rounds,
+            None,
         );
         let quality = walks.iter().map(|(_, w)| w.quality).sum::<f64>() / walks.len() as f64;
+        pending.push((verdict, quality, walks));
+    }
+    // Refine the best few placements only (the local search is the costly part).
+    pending.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
+    let mut out = Vec::new();
+    for (rank, (verdict, quality, walks)) in pending.into_iter().enumerate() {
+        let verdict = if rank < p.detection.refine_top {
+            verify::refine(
+                fd.grid,
+                &outline,
+                verdict.placement,
+                p.detection.verify_tolerance,
+                sin_tol,
+                max_rot,
+                p.detection.refine_rounds,
+            )
+        } else {
+            verdict
+        };
         let score =
             p.detection.verify_weight * verdict.score + (1.0 - p.detection.verify_weight) * quality;
         let detection = super::contour::detection(fd, model, &outline, &walks, &verdict, score, p);

@@ -94,6 +94,8 @@ impl Outline {
 #[derive(Debug, Clone)]
 pub struct SegmentGrid<'a> {
     pub segments: &'a [Segment],
+    /// Unit directions of the segments.
+    dirs: Vec<[f64; 2]>,
     cell: f64,
     cols: usize,
     rows: usize,
@@ -124,6 +126,7 @@ impl<'a> SegmentGrid<'a> {
         }
         SegmentGrid {
             segments,
+            dirs: segments.iter().map(Segment::direction).collect(),
             cell,
             cols,
             rows,
@@ -155,7 +158,7 @@ impl<'a> SegmentGrid<'a> {
         let mut best: f64 = 0.0;
         self.near(q, tau, |i| {
             let s = &self.segments[i];
-            let d = s.direction();
+            let d = self.dirs[i];
             if (t[0] * d[1] - t[1] * d[0]).abs() > sin_tol {
                 return;
             }
@@ -241,8 +244,31 @@ pub struct Verdict {
     pub score: f64,
 }
 
-/// Scores one placement; `tol` is the tolerance as a fraction of the placed box diagonal.
+/// Scores one placement; `tol` is the tolerance as a fraction of the placed box diagonal;
+/// `clutter` is the clutter support when already known (it changes little under refinement).
 pub fn verify(
+    grid: &SegmentGrid<'_>,
+    outline: &Outline,
+    pl: Placement,
+    tol: f64,
+    sin_tol: f64,
+    clutter: Option<f64>,
+) -> Verdict {
+    let (pts, tans) = outline.place(&pl);
+    let b = bbox_of(&pts);
+    let tau = (tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
+    let s = support(grid, &pts, &tans, tau, sin_tol);
+    let c = clutter.unwrap_or_else(|| clutter_support(grid, b, tau, sin_tol));
+    Verdict {
+        placement: pl,
+        support: s,
+        clutter: c,
+        score: ((s - c) / (1.0 - c).max(1e-6)).max(0.0),
+    }
+}
+
+/// The support of a placement alone (no clutter term): a cheap first ranking of seeds.
+pub fn quick(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
     pl: Placement,
@@ -253,12 +279,11 @@ pub fn verify(
     let b = bbox_of(&pts);
     let tau = (tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
     let s = support(grid, &pts, &tans, tau, sin_tol);
-    let c = clutter_support(grid, b, tau, sin_tol);
     Verdict {
         placement: pl,
         support: s,
-        clutter: c,
-        score: ((s - c) / (1.0 - c).max(1e-6)).max(0.0),
+        clutter: 0.0,
+        score: s,
     }
 }
 
@@ -273,7 +298,8 @@ pub fn refine(
     max_rot: f64,
     rounds: usize,
 ) -> Verdict {
-    let mut best = verify(grid, outline, start, tol, sin_tol);
+    let mut best = verify(grid, outline, start, tol, sin_tol, None);
+    let clutter = Some(best.clutter);
     let (pts, _) = outline.place(&start);
     let b = bbox_of(&pts);
     let size = (b[2] - b[0]).hypot(b[3] - b[1]);
@@ -293,7 +319,7 @@ pub fn refine(
                         3 => pl.aspect = (pl.aspect * d.exp()).clamp(0.7, 1.4),
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
-                    let v = verify(grid, outline, pl, tol, sin_tol);
+                    let v = verify(grid, outline, pl, tol, sin_tol, clutter);
                     if v.score > best.score + 1e-9 {
                         best = v;
                         improved = true;
@@ -303,5 +329,6 @@ pub fn refine(
         }
         step.iter_mut().for_each(|s| *s /= 2.0);
     }
-    best
+    // The final score takes the clutter of the final box.
+    verify(grid, outline, best.placement, tol, sin_tol, None)
 }
