@@ -22,6 +22,7 @@ segments:                   # Sect. 1: extended EM line fitting
   em_iterations: 8          # E-step + M-step rounds per chain
   em_sigma: 1.0             # E-step: std. dev. of a pixel's distance to its line (pixels)
   merge_angle_deg: 6.0      # merge collinear neighbours closer in angle than this (degrees)
+  fit_window: 5             # fits are judged on residuals averaged over this many pixels (1 = max)
   em_outlier: 3.0           # pixels farther than this from every segment are unexplained (pixels)
   min_support: 12           # EM removes segments of fewer edge pixels (and inserts none smaller)
   em_rounds: 3              # extended-EM rounds (EM, then split / merge / insert) per chain

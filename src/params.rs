@@ -95,6 +95,9 @@ pub struct SegmentParams {
     pub em_sigma: f64,
     /// Neighbouring segments closer in angle than this (degrees) and collinear are merged.
     pub merge_angle_deg: f64,
+    /// A fit is judged by its perpendicular residuals averaged over this many consecutive
+    /// pixels (1 = the plain maximum), so pixel noise does not split a straight edge.
+    pub fit_window: usize,
     /// EM outlier component: a pixel farther than this (pixels) from every segment is
     /// unexplained (runs of such pixels become new segments).
     pub em_outlier: f64,
@@ -118,6 +121,7 @@ impl Default for SegmentParams {
             em_iterations: 8,
             em_sigma: 1.0,
             merge_angle_deg: 6.0,
+            fit_window: 5,
             em_outlier: 3.0,
             min_support: 12,
             em_rounds: 3,
@@ -474,6 +478,7 @@ impl Params {
         c.positive("segments.split_tolerance", s.split_tolerance);
         c.positive("segments.em_sigma", s.em_sigma);
         c.within("segments.merge_angle_deg", s.merge_angle_deg, 0.0, 90.0);
+        c.at_least("segments.fit_window", s.fit_window, 1);
         c.positive("segments.em_outlier", s.em_outlier);
         c.at_least("segments.em_rounds", s.em_rounds, 1);
         c.at_least("segments.min_support", s.min_support, 2);

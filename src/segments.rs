@@ -7,6 +7,7 @@
 //! completion and the length filter.
 
 pub mod chains;
+pub mod corners;
 pub mod em;
 pub mod lines;
 
@@ -68,7 +69,7 @@ impl Segment {
 /// Each chain of at least `min_chain_pixels` pixels is cut by split-and-merge
 /// (`split_tolerance`) and refined by the extended EM ([`em::refine`]). A segment spans the
 /// projections of its extreme pixels onto its line. Segments shorter than `min_length` are
-/// dropped, then corners are completed ([`snap_corners`] with `corner_snap`). No edges, no
+/// dropped, then corners are completed ([`corners::snap`]). No edges, no
 /// segments.
 pub fn fit(edges: &EdgeMap, p: &SegmentParams) -> Vec<Segment> {
     let mut out = Vec::new();
@@ -78,7 +79,7 @@ pub fn fit(edges: &EdgeMap, p: &SegmentParams) -> Vec<Segment> {
             .iter()
             .map(|q| [q[0] as f64, q[1] as f64])
             .collect();
-        let pieces = lines::split_and_merge(&pts, chain.closed, p.split_tolerance);
+        let pieces = lines::split_and_merge(&pts, chain.closed, p.split_tolerance, p.fit_window);
         let fitted = em::refine(&pts, chain.closed, &pieces, p);
         let strength = |i: usize| {
             let [x, y] = chain.pixels[i];
@@ -91,7 +92,7 @@ pub fn fit(edges: &EdgeMap, p: &SegmentParams) -> Vec<Segment> {
                 .filter(|s| s.length() >= p.min_length),
         );
     }
-    snap_corners(&mut out, p.corner_snap, p.merge_angle_deg);
+    corners::snap(&mut out, edges, p);
     out
 }
 
@@ -108,78 +109,5 @@ fn segment_of(f: &em::Fitted, pts: &[[f64; 2]], strength: &dyn Fn(usize) -> f64)
         b: f.line.at(tb),
         support: f.pixels.len(),
         strength: total / f.pixels.len() as f64,
-    }
-}
-
-/// Corner completion: two segment ends (of any chains) no farther than `snap` pixels apart
-/// move to the crossing of their lines when it lies within `snap` pixels of both and the lines
-/// are not nearly parallel (`min_angle_deg`).
-/// Closest pairs first; each end moves at most once, and never so far that its segment flips.
-///
-/// Not in the paper: it closes the corners and junctions that smoothing and non-maximum
-/// suppression break open, which the grouping would otherwise see as gaps.
-pub fn snap_corners(segs: &mut [Segment], snap: f64, min_angle_deg: f64) {
-    if segs.len() < 2 || snap <= 0.0 {
-        return;
-    }
-    let sin_min = min_angle_deg.to_radians().sin();
-    let end = |s: &Segment, e: usize| if e == 0 { s.a } else { s.b };
-    // Endpoints sorted by x, swept for partners closer than snap.
-    let mut ends: Vec<(usize, usize)> = (0..segs.len()).flat_map(|i| [(i, 0), (i, 1)]).collect();
-    ends.sort_by(|p, q| end(&segs[p.0], p.1)[0].total_cmp(&end(&segs[q.0], q.1)[0]));
-    let mut pairs = Vec::new();
-    for (k, &(i, ei)) in ends.iter().enumerate() {
-        let pi = end(&segs[i], ei);
-        for &(j, ej) in &ends[k + 1..] {
-            let pj = end(&segs[j], ej);
-            if pj[0] - pi[0] > snap {
-                break;
-            }
-            if i == j || (pi[0] - pj[0]).hypot(pi[1] - pj[1]) > snap {
-                continue;
-            }
-            let (di, dj) = (segs[i].direction(), segs[j].direction());
-            if (di[0] * dj[1] - di[1] * dj[0]).abs() < sin_min {
-                continue;
-            }
-            let li = lines::Line {
-                c: segs[i].a,
-                d: di,
-            };
-            let lj = lines::Line {
-                c: segs[j].a,
-                d: dj,
-            };
-            let Some(x) = li.intersect(&lj) else { continue };
-            let cost = (x[0] - pi[0])
-                .hypot(x[1] - pi[1])
-                .max((x[0] - pj[0]).hypot(x[1] - pj[1]));
-            if cost <= snap {
-                pairs.push((cost, (i, ei), (j, ej), x));
-            }
-        }
-    }
-    pairs.sort_by(|p, q| p.0.total_cmp(&q.0).then((p.1, p.2).cmp(&(q.1, q.2))));
-    let mut moved = vec![[false; 2]; segs.len()];
-    for (_, (i, ei), (j, ej), x) in pairs {
-        if moved[i][ei] || moved[j][ej] {
-            continue;
-        }
-        let keeps_direction = |s: &Segment, e: usize| {
-            let (a, b) = if e == 0 { (x, s.b) } else { (s.a, x) };
-            let d = s.direction();
-            (b[0] - a[0]) * d[0] + (b[1] - a[1]) * d[1] > 0.0
-        };
-        if !keeps_direction(&segs[i], ei) || !keeps_direction(&segs[j], ej) {
-            continue;
-        }
-        for (k, e) in [(i, ei), (j, ej)] {
-            moved[k][e] = true;
-            if e == 0 {
-                segs[k].a = x;
-            } else {
-                segs[k].b = x;
-            }
-        }
     }
 }

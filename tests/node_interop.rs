@@ -77,7 +77,7 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
         let scene = if i < 3 { &scenes[i] } else { &scenes[0] };
         let (result, n_particles) = expected(&params, "bottle", &scene.image);
         check_markers(&got, &f.header(), &result, &style(&np));
-        truth_checked += usize::from(check_truth(scene, &result, 12.0));
+        truth_checked += usize::from(check_truth(scene, &result, 0.05));
         let want = json!([f.stamp.sec, f.stamp.nanosec]);
         let parts = got["particles"]
             .as_array()
@@ -167,7 +167,7 @@ fn png_compressed_images_are_served_like_raw_ones() {
     for (f, scene) in frames.iter().zip(&scenes) {
         let (result, _) = expected(&Params::default(), "bottle", &scene.image);
         check_markers(&got, &f.header(), &result, &style(&NodeParams::default()));
-        check_truth(scene, &result, 12.0);
+        check_truth(scene, &result, 0.05);
     }
 }
 
@@ -225,7 +225,7 @@ fn our_contour_array_decodes_in_rclpy_field_by_field() {
         }
         assert_eq!(d["skeleton"], json!(w.skeleton));
     }
-    check_truth(&scene, &result, 12.0);
+    check_truth(&scene, &result, 0.05);
 }
 
 #[test]

@@ -41,7 +41,8 @@ fn spec(placement: Placement, seed: u64, noise: f64, blur: f32) -> SceneSpec {
 }
 
 fn front_end(img: &GrayImage) -> Vec<Segment> {
-    let p = Params::default();
+    let mut p = Params::default();
+    if let Ok(v) = std::env::var("DBG_TOL") { p.segments.split_tolerance = v.parse().unwrap(); } // DBG
     let e = edges::from_image(img, &p.edges).unwrap();
     segments::fit(&e, &p.segments)
 }

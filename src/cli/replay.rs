@@ -379,7 +379,7 @@ pub fn print_summary(s: &ReplaySummary) {
         }
     }
     println!(
-        "  {:.2} s, {:.1} frames/s",
+        "  {:.2} s, {:.1} images/s",
         s.elapsed.as_secs_f64(),
         s.fps()
     );

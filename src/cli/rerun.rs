@@ -43,9 +43,6 @@ pub struct RerunArgs {
 /// The viewer's default gRPC proxy address (`rerun::DEFAULT_CONNECT_URL`).
 const DEFAULT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
-/// The Rerun application id of every recording of this program.
-pub const APPLICATION_ID: &str = "contour_grouping";
-
 impl RerunArgs {
     /// Whether any Rerun flag was given.
     pub fn enabled(&self) -> bool {
@@ -162,7 +159,10 @@ mod imp {
     use ::rerun::sink::{FileSink, GrpcSink, LogSink};
     use anyhow::Context as _;
 
-    use super::{APPLICATION_ID, RerunArgs, Session};
+    use super::{RerunArgs, Session};
+
+    /// The Rerun application id of every recording of this program.
+    const APPLICATION_ID: &str = "contour_grouping";
 
     pub fn start(args: &RerunArgs, command: &str, name: &str) -> anyhow::Result<Session> {
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();

@@ -92,9 +92,10 @@ pub struct ReplaySummary {
 }
 
 impl ReplaySummary {
-    /// Frames per second of wall time.
+    /// Images handled (processed or skipped) per second of wall time.
     pub fn fps(&self) -> f64 {
-        self.frames as f64 / self.elapsed.as_secs_f64().max(1e-9)
+        let images = self.frames + self.skipped.values().sum::<u64>();
+        images as f64 / self.elapsed.as_secs_f64().max(1e-9)
     }
 }
 

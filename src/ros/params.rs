@@ -276,6 +276,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn config_node_yaml_lists_every_node_parameter_at_its_default() {
+        let text = include_str!("../../config/node.yaml");
+        let fqn = "/contour_grouping";
+        let values = crate::ros::names::params_from_file(text, "config/node.yaml", fqn).unwrap();
+        let d = NodeConfig::default();
+        assert_eq!(d.with_overrides(&values).unwrap(), d);
+        let mut names: Vec<String> = values.into_iter().map(|(n, _)| n).collect();
+        names.sort();
+        let mut want: Vec<String> = match to_json(&d.node).unwrap() {
+            Value::Object(m) => m.keys().cloned().collect(),
+            _ => unreachable!(),
+        };
+        want.sort();
+        assert_eq!(names, want);
+    }
+
+    #[test]
     fn every_parameter_is_declared_and_round_trips() {
         let c = NodeConfig::default();
         let flat = c.flat().unwrap();

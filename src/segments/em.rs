@@ -6,8 +6,8 @@
 //! that of a pixel `em_outlier` pixels off a line. E-step: soft assignment of each pixel to
 //! the segments; M-step: weighted total-least-squares refit of each segment. The extension
 //! (their "split / merge / insert" steps) runs between EM rounds: a segment whose pixels are
-//! not contiguous along the chain, or lie farther than `split_tolerance` from its line, is
-//! split; a segment with fewer than `min_support` pixels is removed (its pixels go to
+//! not contiguous along the chain, or stray farther than `split_tolerance` from its line
+//! (averaged over `fit_window` pixels), is split; a segment with fewer than `min_support` pixels is removed (its pixels go to
 //! its neighbours or become unexplained); collinear neighbours (angle below `merge_angle_deg`, joint fit within
 //! `split_tolerance`) are merged; runs of unexplained pixels become new segments.
 //!
@@ -66,11 +66,11 @@ pub fn refine(
             }
         }
         let next = restructure(&state, p);
+        state = State::from_runs(pts, closed, &next);
         if next == runs {
             break;
         }
         runs = next;
-        state = State::from_runs(pts, closed, &runs);
     }
     let final_runs = state.runs();
     final_runs
@@ -265,16 +265,28 @@ fn restructure(s: &State, p: &SegmentParams) -> Vec<Vec<usize>> {
     merge_collinear(s.pts, out, s.closed, p)
 }
 
-/// Splits a run at its farthest pixel (from the TLS line) while that exceeds the tolerance.
+/// Splits a run at its farthest pixel (from the TLS line, [`lines::deviation`] over
+/// `fit_window` pixels) while that exceeds `split_tolerance`. A farthest pixel at either end of
+/// the run is trimmed instead (it is left unexplained): the
+/// rounded-off end of a corner, which corner completion restores.
 fn split_poor(pts: &[[f64; 2]], run: Vec<usize>, p: &SegmentParams) -> Vec<Vec<usize>> {
     let mut todo = vec![run];
     let mut done = Vec::new();
-    while let Some(r) = todo.pop() {
+    while let Some(mut r) = todo.pop() {
         let sel: Vec<[f64; 2]> = r.iter().map(|&i| pts[i]).collect();
-        let split = lines::fit(&sel)
-            .map(|l| lines::max_dev(&sel, &l))
-            .filter(|&(d, j)| d > p.split_tolerance && j > 0 && j + 1 < r.len());
-        match split {
+        let worst = lines::fit(&sel)
+            .map(|l| lines::deviation(&sel, &l, p.fit_window))
+            .filter(|&(d, _)| d > p.split_tolerance && r.len() > 2);
+        let end = p.fit_window / 2;
+        match worst {
+            Some((_, j)) if j <= end => {
+                r.remove(0);
+                todo.push(r);
+            }
+            Some((_, j)) if j + 1 + end >= r.len() => {
+                r.pop();
+                todo.push(r);
+            }
             Some((_, j)) => {
                 let right = r[j..].to_vec();
                 let left = r[..=j].to_vec();
@@ -306,7 +318,8 @@ fn merge_collinear(
             return false;
         }
         let sel: Vec<[f64; 2]> = a.iter().chain(b).map(|&i| pts[i]).collect();
-        lines::fit(&sel).is_some_and(|l| lines::max_dev(&sel, &l).0 <= p.split_tolerance)
+        lines::fit(&sel)
+            .is_some_and(|l| lines::deviation(&sel, &l, p.fit_window).0 <= p.split_tolerance)
     };
     let mut k = 0;
     while runs.len() > 1 && k < runs.len() {

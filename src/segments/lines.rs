@@ -98,6 +98,32 @@ pub fn max_dev(pts: &[[f64; 2]], line: &Line) -> (f64, usize) {
         .fold((0.0, 0), |best, x| if x.0 > best.0 { x } else { best })
 }
 
+/// How far `pts` (a run along a chain) stray from `line`: the largest magnitude of the signed
+/// perpendicular residual averaged over `window` consecutive points (centred, shortened at the
+/// ends), with the index where it occurs. Averaging lets pixel noise and the staircase of
+/// digital lines pass while a systematic departure (a corner, a curve's sagitta) does not;
+/// `window = 1` is the plain maximum distance.
+pub fn deviation(pts: &[[f64; 2]], line: &Line, window: usize) -> (f64, usize) {
+    let n = pts.len();
+    let half = window.max(1) / 2;
+    let signed: Vec<f64> = pts
+        .iter()
+        .map(|p| (p[0] - line.c[0]) * line.d[1] - (p[1] - line.c[1]) * line.d[0])
+        .collect();
+    // Prefix sums for the running mean.
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push(0.0);
+    for r in &signed {
+        prefix.push(prefix[prefix.len() - 1] + r);
+    }
+    (0..n)
+        .map(|i| {
+            let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(n));
+            (((prefix[hi] - prefix[lo]) / (hi - lo) as f64).abs(), i)
+        })
+        .fold((0.0, 0), |best, x| if x.0 > best.0 { x } else { best })
+}
+
 /// Distance of `p` to the chord `a`-`b` (to `a` when they coincide).
 fn chord_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -112,10 +138,10 @@ fn chord_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 /// consecutive pieces share their break point).
 ///
 /// Split: a piece is cut at its point farthest from the chord while that distance exceeds
-/// `tol`. Merge: neighbouring pieces whose union has a TLS line within `tol` of all its points
-/// are joined, best pair first. A `closed` chain is first cut at the point farthest from its
+/// `tol`. Merge: neighbouring pieces whose union has a TLS line within `tol` of its points
+/// ([`deviation`] over `window` points) are joined, best pair first. A `closed` chain is first cut at the point farthest from its
 /// first point; its pieces then cover `0..=len` where index `len` stands for point 0 again.
-pub fn split_and_merge(pts: &[[f64; 2]], closed: bool, tol: f64) -> Vec<[usize; 2]> {
+pub fn split_and_merge(pts: &[[f64; 2]], closed: bool, tol: f64, window: usize) -> Vec<[usize; 2]> {
     let n = pts.len();
     if n < 2 {
         return Vec::new();
@@ -145,7 +171,7 @@ pub fn split_and_merge(pts: &[[f64; 2]], closed: bool, tol: f64) -> Vec<[usize; 
             pieces.push([s, e]);
         }
     }
-    merge(&p, pieces, tol)
+    merge(&p, pieces, tol, window)
 }
 
 fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -154,10 +180,15 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Joins neighbouring pieces, best pair first, while the union's TLS deviation stays within
 /// `tol`.
-fn merge(p: &dyn Fn(usize) -> [f64; 2], mut pieces: Vec<[usize; 2]>, tol: f64) -> Vec<[usize; 2]> {
+fn merge(
+    p: &dyn Fn(usize) -> [f64; 2],
+    mut pieces: Vec<[usize; 2]>,
+    tol: f64,
+    window: usize,
+) -> Vec<[usize; 2]> {
     let dev = |s: usize, e: usize| -> f64 {
         let pts: Vec<[f64; 2]> = (s..=e).map(p).collect();
-        fit(&pts).map_or(f64::INFINITY, |l| max_dev(&pts, &l).0)
+        fit(&pts).map_or(f64::INFINITY, |l| deviation(&pts, &l, window).0)
     };
     let mut cost: Vec<f64> = pieces.windows(2).map(|w| dev(w[0][0], w[1][1])).collect();
     loop {
@@ -208,10 +239,30 @@ mod tests {
     }
 
     #[test]
+    fn deviation_averages_noise_but_not_a_bump() {
+        let line = Line {
+            c: [0.0, 0.0],
+            d: [1.0, 0.0],
+        };
+        // Alternating +-1 noise: each point 1 px off, the running mean of 5 about 0.2.
+        let zigzag: Vec<[f64; 2]> = (0..20)
+            .map(|i| [i as f64, if i % 2 == 0 { 1.0 } else { -1.0 }])
+            .collect();
+        assert!((deviation(&zigzag, &line, 1).0 - 1.0).abs() < 1e-12);
+        assert!(deviation(&zigzag, &line, 5).0 <= 0.34);
+        // A bump of five points 1.5 px off keeps its height.
+        let bump: Vec<[f64; 2]> = (0..20)
+            .map(|i| [i as f64, if (8..13).contains(&i) { 1.5 } else { 0.0 }])
+            .collect();
+        let (d, at) = deviation(&bump, &line, 5);
+        assert!((d - 1.5).abs() < 1e-12 && at == 10, "{d} at {at}");
+    }
+
+    #[test]
     fn an_l_shape_splits_at_its_corner() {
         let mut pts: Vec<[f64; 2]> = (0..20).map(|i| [i as f64, 0.0]).collect();
         pts.extend((1..15).map(|i| [19.0, i as f64]));
-        let pieces = split_and_merge(&pts, false, 1.0);
+        let pieces = split_and_merge(&pts, false, 1.0, 1);
         assert_eq!(pieces, vec![[0, 19], [19, 33]]);
     }
 
@@ -231,7 +282,7 @@ mod tests {
         for i in 0..10 {
             pts.push([0.0, 10.0 - i as f64]);
         }
-        let pieces = split_and_merge(&pts, true, 1.0);
+        let pieces = split_and_merge(&pts, true, 1.0, 1);
         assert_eq!(pieces.len(), 4, "{pieces:?}");
         assert_eq!(pieces.last().unwrap()[1], 40);
     }

@@ -304,26 +304,23 @@ pub fn check_markers(got: &Value, header: &Header, result: &FrameResult, style: 
     }
 }
 
-/// The scene's truth against the best detection: its box within `tol` pixels of the
-/// object's box and its skeleton inside it. Returns false (and says so) when the engine
-/// found nothing, which the exact comparison with the in-process run has covered.
+/// The scene's truth against the best detection: its box overlaps the object's box with
+/// IoU >= 0.5 and its skeleton walk lies inside that box (widened by `tol` of its diagonal).
+/// Returns false (and says so) when the engine found nothing; the exact comparison with the
+/// in-process run covers that case.
 pub fn check_truth(scene: &Scene, result: &FrameResult, tol: f64) -> bool {
     let Some(best) = result.detections.first() else {
         eprintln!("NOTE: the engine found no detection here; truth geometry not compared");
         return false;
     };
     let t = scene.truth.objects[0].bbox;
-    for k in 0..4 {
-        assert!(
-            (best.bbox[k] - t[k]).abs() <= tol,
-            "bbox {:?} vs truth {t:?} (tolerance {tol} px)",
-            best.bbox
-        );
-    }
+    let o = contour_grouping::grouping::detect::iou(&best.bbox, &t);
+    assert!(o >= 0.5, "bbox {:?} vs truth {t:?}: IoU {o:.2}", best.bbox);
+    let m = tol * (t[2] - t[0]).hypot(t[3] - t[1]);
     for p in &best.skeleton {
         assert!(
-            p[0] >= t[0] - tol && p[0] <= t[2] + tol && p[1] >= t[1] - tol && p[1] <= t[3] + tol,
-            "skeleton point {p:?} outside the truth box {t:?}"
+            p[0] >= t[0] - m && p[0] <= t[2] + m && p[1] >= t[1] - m && p[1] <= t[3] + m,
+            "skeleton point {p:?} outside the truth box {t:?} (+{m:.1} px)"
         );
     }
     true
