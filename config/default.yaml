@@ -18,7 +18,7 @@ edges:                      # Sect. 1: gray-level edge image
 segments:                   # Sect. 1: extended EM line fitting
   min_length: 8.0           # drop segments shorter than this (pixels)
   min_chain_pixels: 8       # ignore edge chains with fewer pixels
-  split_tolerance: 1.5      # split-and-merge initialisation: max pixel-to-chord distance (pixels)
+  split_tolerance: 1.2      # split a line where its pixels stray farther (pixels, averaged over fit_window)
   em_iterations: 8          # E-step + M-step rounds per chain
   em_sigma: 1.0             # E-step: std. dev. of a pixel's distance to its line (pixels)
   merge_angle_deg: 6.0      # merge collinear neighbours closer in angle than this (degrees)

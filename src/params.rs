@@ -117,7 +117,7 @@ impl Default for SegmentParams {
         SegmentParams {
             min_length: 8.0,
             min_chain_pixels: 8,
-            split_tolerance: 1.5,
+            split_tolerance: 1.2,
             em_iterations: 8,
             em_sigma: 1.0,
             merge_angle_deg: 6.0,
