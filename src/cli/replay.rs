@@ -13,7 +13,7 @@ use contour_grouping::replay::{
     DEFAULT_FRAME_SETTINGS, FrameSettings, Layout, Progress, ReplayOptions, ReplaySummary,
 };
 use contour_grouping::synth::{Placement, SceneSpec};
-use contour_grouping::{Params, Pipeline, ShapeModel, model};
+use contour_grouping::{Params, Pipeline, ShapeModel};
 
 use super::common::ConfigArgs;
 use super::rerun::RerunArgs;
@@ -224,35 +224,22 @@ pub fn load_models(specs: &[String], params: &Params) -> anyhow::Result<Vec<Shap
     };
     let mut models = Vec::new();
     for spec in &specs {
-        if let Some(name) = spec.strip_prefix("builtin:") {
-            models.push(model::build_builtin(name, &params.model)?);
+        let p = PathBuf::from(spec);
+        if !p.is_dir() {
+            models.push(super::detect::load_model(spec, params)?);
             continue;
         }
-        let p = PathBuf::from(spec);
-        if p.is_dir() {
-            let mut files: Vec<PathBuf> = std::fs::read_dir(&p)
-                .with_context(|| format!("reading {}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|x| x == "json"))
-                .collect();
-            files.sort();
-            if files.is_empty() {
-                bail!("model folder {} holds no .json model", p.display());
-            }
-            for f in files {
-                models.push(ShapeModel::load(&f)?);
-            }
-        } else if p.extension().is_some_and(|x| x == "json") {
-            models.push(ShapeModel::load(&p)?);
-        } else if p.exists() {
-            let img =
-                image::open(&p).with_context(|| format!("reading drawing {}", p.display()))?;
-            let name = p
-                .file_stem()
-                .map_or("model".to_string(), |s| s.to_string_lossy().into_owned());
-            models.push(model::build_from_image(&img, &name, spec, &params.model)?);
-        } else {
-            bail!("--model {spec}: no such file or folder (or use builtin:NAME)");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&p)
+            .with_context(|| format!("reading {}", p.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|f| f.extension().is_some_and(|x| x == "json"))
+            .collect();
+        files.sort();
+        if files.is_empty() {
+            bail!("model folder {} holds no .json model", p.display());
+        }
+        for f in files {
+            models.push(ShapeModel::load(&f)?);
         }
     }
     Ok(models)
