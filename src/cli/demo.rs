@@ -69,9 +69,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     println!("  the input bag's topics, plus {contours} (contour_grouping_msgs/msg/ContourArray)");
     println!("  and {markers} (visualization_msgs/msg/MarkerArray), at each image's time.");
     println!("Look at them:");
-    println!(
-        "  Foxglove: open {out}; add an Image panel on {image} and enable {markers} in its markers list."
-    );
+    println!("  Foxglove: open {out}; an Image panel on {image}, and a 3D panel showing {markers}");
+    println!("            (frame `camera`, 1 mm per pixel: x right, y down).");
     println!("  Rerun:    rerun {out}");
     println!(
         "  ROS 2:    ros2 bag info {out}; ros2 bag play {out}, then rviz2 with a MarkerArray display on {markers}."
