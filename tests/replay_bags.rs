@@ -125,3 +125,49 @@ fn demo_replays_the_default_bag_and_says_how_to_look_at_it() {
     let counts = valid_mcap(&result);
     assert_eq!(counts["/camera/image_raw"], 40);
 }
+
+/// Results and copies of one output, in file order: (topic, log time, payload), with the
+/// timing field of `ContourArray` cleared (it is wall time, not a result).
+fn records(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    use contour_grouping::interfaces::{ContourArray, from_cdr, to_cdr};
+    use contour_grouping::replay::{BagReader, Event};
+    BagReader::new(vec![path.to_path_buf()])
+        .unwrap()
+        .map(|e| match e.unwrap() {
+            Event::Message(m) => {
+                let data = if m.channel.topic.ends_with("/contours") {
+                    let mut c: ContourArray = from_cdr(&m.data).unwrap();
+                    c.processing_ms = 0.0;
+                    to_cdr(&c).unwrap()
+                } else {
+                    m.data.clone()
+                };
+                (m.channel.topic.clone(), m.log_time, data)
+            }
+            Event::Problem(p) => panic!("{p}"),
+        })
+        .collect()
+}
+
+#[test]
+fn parallel_jobs_record_the_same_messages_in_the_same_order() {
+    let dir = common::tempdir();
+    let spec = replay_util::spec(6, contour_grouping::replay::bagmaker::FrameFormat::Mono8);
+    let input = replay_util::bag(&dir.path().join("in.mcap"), &spec, Layout::File);
+    let pipeline = replay_util::pipeline();
+    let mut outputs = Vec::new();
+    for jobs in [1, 3] {
+        let output = dir.path().join(format!("out{jobs}.mcap"));
+        let options = ReplayOptions {
+            jobs,
+            ..ReplayOptions::new(&input, &output)
+        };
+        contour_grouping::replay::replay(&options, &pipeline, &AtomicBool::new(false), &|_| {})
+            .unwrap();
+        outputs.push(records(&output));
+    }
+    assert_eq!(outputs[0].len(), outputs[1].len());
+    assert!(outputs[0] == outputs[1], "jobs 1 and 3 differ");
+    let times: Vec<u64> = outputs[0].iter().map(|r| r.1).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "log times in order");
+}
