@@ -281,7 +281,7 @@ fn read_all(
                 let message = Arc::new(m);
                 let chosen = topic.filter(|&t| {
                     seen[t] += 1;
-                    (seen[t] - 1) % every == 0
+                    (seen[t] - 1).is_multiple_of(every)
                 });
                 match chosen {
                     Some(topic) => {
