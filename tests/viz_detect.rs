@@ -112,7 +112,10 @@ fn detect_recording_matches_the_run() {
         strips.iter().all(|c| c.instances == PARTICLES),
         "a step without {PARTICLES} particle strips"
     );
-    assert!(strips.windows(2).all(|w| w[0].step < w[1].step), "ticks increase");
+    assert!(
+        strips.windows(2).all(|w| w[0].step < w[1].step),
+        "ticks increase"
+    );
     assert!(strips.iter().all(|c| c.frame == 0));
     for path in [paths::N_EFF, paths::CANDIDATES, paths::ITERATION] {
         assert_eq!(s.cells(path, "Scalars:scalars").len(), steps, "{path}");

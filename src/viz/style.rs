@@ -1,8 +1,9 @@
 //! How the recording looks: colours, line widths and draw order. Presentation only, so
 //! these are named constants here rather than method parameters in `Params`.
 
+use rerun::components::DrawOrder;
 use rerun::datatypes::Rgba32;
-use rerun::{Color, DrawOrder, Radius};
+use rerun::{Color, Radius};
 
 /// Line width of the fitted segments (UI points).
 pub const SEGMENT_WIDTH: f32 = 0.75;

@@ -27,9 +27,15 @@ fn rows_of(msgs: &[LogMsg], component: &rerun::ComponentDescriptor) -> Rows {
         for i in 0..chunk.num_rows() {
             if list.is_valid(i) {
                 let tick = steps.map_or(-1, |s| s.times_raw()[i]);
-                rows.entry(chunk.entity_path().to_string())
-                    .or_default()
-                    .push((tick, list.value_length(i) as usize));
+                rows.entry(
+                    chunk
+                        .entity_path()
+                        .to_string()
+                        .trim_start_matches('/')
+                        .to_string(),
+                )
+                .or_default()
+                .push((tick, list.value_length(i) as usize));
             }
         }
     }
