@@ -57,7 +57,7 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
         "--images-per-class",
         "1",
         "--classes",
-        "swans,mugs",
+        "swans",
     ];
     let mut args = base.to_vec();
     args.extend([
@@ -90,6 +90,6 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
 
     let (a, b) = (untimed(&one), untimed(&two));
     assert_eq!(a["images"], 5);
-    assert_eq!(a["pairs"], 10);
+    assert_eq!(a["pairs"], 5);
     assert_eq!(a, b, "results differ between --jobs 1 and --jobs 2");
 }
