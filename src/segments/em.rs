@@ -60,6 +60,9 @@ pub fn refine(
         .collect();
     let mut state = State::from_runs(pts, closed, &runs);
     for _ in 0..p.em_rounds.max(1) {
+        if state.lines.is_empty() {
+            return Vec::new();
+        }
         for _ in 0..p.em_iterations {
             if !state.step(p) {
                 break;
@@ -265,36 +268,35 @@ fn restructure(s: &State, p: &SegmentParams) -> Vec<Vec<usize>> {
     merge_collinear(s.pts, out, s.closed, p)
 }
 
-/// Splits a run at its farthest pixel (from the TLS line, [`lines::deviation`] over
-/// `fit_window` pixels) while that exceeds `split_tolerance`. A farthest pixel at either end of
-/// the run is trimmed instead (it is left unexplained): the
-/// rounded-off end of a corner, which corner completion restores.
+/// Splits a run while its TLS line fits poorly ([`lines::deviation`] over `fit_window` pixels
+/// above `split_tolerance`), at the pixel farthest from the chord of its two ends (the
+/// split-and-merge rule, which cuts an arc in its middle and a hooked end where the hook
+/// starts). Pieces too small to support a segment are then removed by the caller, which leaves
+/// the rounded-off end of a corner unexplained for corner completion to restore.
 fn split_poor(pts: &[[f64; 2]], run: Vec<usize>, p: &SegmentParams) -> Vec<Vec<usize>> {
     let mut todo = vec![run];
     let mut done = Vec::new();
-    while let Some(mut r) = todo.pop() {
+    while let Some(r) = todo.pop() {
         let sel: Vec<[f64; 2]> = r.iter().map(|&i| pts[i]).collect();
-        let worst = lines::fit(&sel)
-            .map(|l| lines::deviation(&sel, &l, p.fit_window))
-            .filter(|&(d, _)| d > p.split_tolerance && r.len() > 2);
-        let end = p.fit_window / 2;
-        match worst {
-            Some((_, j)) if j <= end => {
-                r.remove(0);
-                todo.push(r);
-            }
-            Some((_, j)) if j + 1 + end >= r.len() => {
-                r.pop();
-                todo.push(r);
-            }
-            Some((_, j)) => {
-                let right = r[j..].to_vec();
-                let left = r[..=j].to_vec();
-                todo.push(right);
-                todo.push(left);
-            }
-            None => done.push(r),
+        let poor = r.len() > 2
+            && lines::fit(&sel)
+                .is_some_and(|l| lines::deviation(&sel, &l, p.fit_window).0 > p.split_tolerance);
+        if !poor {
+            done.push(r);
+            continue;
         }
+        let (a, b) = (sel[0], sel[sel.len() - 1]);
+        let j = (1..sel.len() - 1)
+            .max_by(|&u, &v| {
+                let (du, dv) = (
+                    lines::chord_dist(sel[u], a, b),
+                    lines::chord_dist(sel[v], a, b),
+                );
+                du.total_cmp(&dv).then(v.cmp(&u))
+            })
+            .unwrap_or(1);
+        todo.push(r[j..].to_vec());
+        todo.push(r[..=j].to_vec());
     }
     done
 }
@@ -340,4 +342,31 @@ fn merge_collinear(
         }
     }
     runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chain_too_small_to_support_a_segment_gives_none() {
+        let pts: Vec<[f64; 2]> = (0..10).map(|i| [i as f64, 3.0]).collect();
+        let p = SegmentParams::default();
+        assert!(p.min_support > pts.len());
+        assert!(refine(&pts, false, &[[0, 9]], &p).is_empty());
+    }
+
+    #[test]
+    fn em_moves_a_misplaced_break_to_the_corner() {
+        let mut pts: Vec<[f64; 2]> = (0..30).map(|i| [i as f64, 0.0]).collect();
+        pts.extend((1..25).map(|i| [29.0, i as f64]));
+        let p = SegmentParams::default();
+        // A poor initialisation: the break 6 pixels before the corner (index 29).
+        let fitted = refine(&pts, false, &[[0, 23], [23, pts.len() - 1]], &p);
+        assert_eq!(fitted.len(), 2, "{fitted:?}");
+        let last_of_first = *fitted[0].pixels.last().unwrap();
+        assert!((27..=30).contains(&last_of_first), "{fitted:?}");
+        assert!(fitted[1].pixels.iter().all(|&i| i >= 27), "{fitted:?}");
+        assert!(fitted[0].line.d[1].abs() < 1e-6 && fitted[1].line.d[0].abs() < 0.02);
+    }
 }

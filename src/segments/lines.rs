@@ -125,7 +125,7 @@ pub fn deviation(pts: &[[f64; 2]], line: &Line, window: usize) -> (f64, usize) {
 }
 
 /// Distance of `p` to the chord `a`-`b` (to `a` when they coincide).
-fn chord_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub fn chord_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l = dx.hypot(dy);
     if l < 1e-12 {
