@@ -81,4 +81,4 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   outline_points: 200       # the model outline is resampled to this many points for verification
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
   refine_top: 6             # only this many best hypotheses per model and image are refined
-  bbox_from_contour: true   # box of the grouped contour (true) or of the placed model outline
+  bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

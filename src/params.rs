@@ -315,7 +315,8 @@ pub struct DetectionParams {
     pub refine_rounds: usize,
     /// Only this many best hypotheses per model and image are refined.
     pub refine_top: usize,
-    /// The box is that of the grouped contour (`true`) or of the placed model outline.
+    /// The box is that of the grouped contour (`true`) or of the placed (refined) model
+    /// outline (`false`, the default: a partial contour undershoots the object's box).
     pub bbox_from_contour: bool,
 }
 
@@ -334,7 +335,7 @@ impl Default for DetectionParams {
             outline_points: 200,
             refine_rounds: 3,
             refine_top: 6,
-            bbox_from_contour: true,
+            bbox_from_contour: false,
         }
     }
 }

@@ -163,3 +163,42 @@ fn same_seed_same_result() {
     assert_eq!(a, b);
     assert!(!a.is_empty());
 }
+
+/// Counts filter steps and checks what each step shows.
+#[derive(Default)]
+struct Steps {
+    steps: usize,
+    resampled: usize,
+}
+
+impl contour_grouping::grouping::Observer for Steps {
+    fn step(&mut self, s: &contour_grouping::grouping::StepView<'_>) {
+        self.steps += 1;
+        self.resampled += s.resampled as usize;
+        let total: f64 = s.particles.iter().map(|q| q.weight).sum();
+        assert!((total - 1.0).abs() < 1e-9, "weights sum to {total}");
+        assert!(s.n_eff >= 1.0 - 1e-9 && s.n_eff <= s.particles.len() as f64 + 1e-9);
+        assert!(s.particles.iter().all(|q| q.walk.len() == s.step + 2));
+    }
+}
+
+#[test]
+fn observer_sees_every_filter_step() {
+    let sc = scene("bottle", 320, 240, [160.0, 120.0], 140.0, |_| {});
+    let mut params = Params::default();
+    params.detection.starts = 2;
+    params.filter.particles = 20;
+    let m = model::build_builtin("bottle", &params.model).expect("model");
+    let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
+    let mut obs = Steps::default();
+    let r = pipeline
+        .run(FrameInput::Image(&sc.image), &mut obs)
+        .expect("run");
+    assert_eq!(obs.steps, r.stats.filter_steps);
+    assert!(
+        obs.steps > 0 && obs.resampled > 0,
+        "{} steps, {} resampled",
+        obs.steps,
+        obs.resampled
+    );
+}

@@ -308,6 +308,7 @@ fn refit(fit: &SimilarityFit, seed: Frame, p: RunParams<'_>, f: &FilterParams) -
 /// The candidates `x_j` of one particle for the step to model point `m` (from `pm`), into
 /// `cands`: center points inside the motion gate, their likelihood `C · M` (eqs. 13-15) and
 /// motion density, the best `K`. Returns the motion mean and its sigmas.
+#[allow(clippy::too_many_arguments)]
 fn candidates(
     scene: Scene<'_>,
     pts: &[crate::model::PathPoint],

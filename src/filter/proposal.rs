@@ -42,8 +42,8 @@ pub fn gaussian(cands: &[Candidate]) -> Option<([f64; 3], [[f64; 3]; 3])> {
     }
     let mut mu = [0.0; 3];
     for c in cands {
-        for k in 0..3 {
-            mu[k] += c.xyr[k] * c.mass() / nu;
+        for (m, x) in mu.iter_mut().zip(c.xyr) {
+            *m += x * c.mass() / nu;
         }
     }
     let mut cov = [[0.0; 3]; 3];

@@ -30,21 +30,37 @@ pub struct PathPlan {
 }
 
 impl PathPlan {
-    /// `k0`: the point of largest radius in the middle 80% of the path.
+    /// `k0`: the point of largest radius in the middle 80% of the path where the path runs
+    /// straight (turning less than 20° over ±3 points), so the skeleton direction at the
+    /// start is well defined (not at a junction); the direction is taken over those points.
     pub fn of(path: &ModelPath) -> Self {
         let pts = &path.points;
         let n = pts.len();
+        let w = 3.min(n / 2).max(1);
+        let dir = |a: usize, b: usize| {
+            let (dx, dy) = (pts[b].x - pts[a].x, pts[b].y - pts[a].y);
+            let l = (dx * dx + dy * dy).sqrt().max(1e-12);
+            [dx / l, dy / l]
+        };
+        let straight = |k: usize| {
+            if k < w || k + w >= n {
+                return false;
+            }
+            let (u, v) = (dir(k - w, k), dir(k, k + w));
+            u[0] * v[0] + u[1] * v[1] > 20f64.to_radians().cos()
+        };
         let (lo, hi) = (n / 10, (n - n / 10).max(n / 10 + 1).min(n));
-        let k0 = (lo..hi)
-            .max_by(|&a, &b| pts[a].r.total_cmp(&pts[b].r).then(b.cmp(&a)))
+        let best = |cands: &mut dyn Iterator<Item = usize>| {
+            cands.max_by(|&a, &b| pts[a].r.total_cmp(&pts[b].r).then(b.cmp(&a)))
+        };
+        let k0 = best(&mut (lo..hi).filter(|&k| straight(k)))
+            .or_else(|| best(&mut (lo..hi)))
             .unwrap_or(0);
-        let (a, b) = (pts[k0.saturating_sub(1)], pts[(k0 + 1).min(n - 1)]);
-        let (dx, dy) = (b.x - a.x, b.y - a.y);
-        let l = dx.hypot(dy).max(1e-12);
+        let tangent = dir(k0.saturating_sub(w), (k0 + w).min(n - 1));
         let r_mean = pts.iter().map(|p| p.r).sum::<f64>() / n as f64;
         PathPlan {
             k0,
-            tangent: [dx / l, dy / l],
+            tangent,
             r_mean: r_mean.max(1e-6),
         }
     }
@@ -258,23 +274,35 @@ pub fn hypotheses(
                 walks.push((pi, w));
             }
         }
-        let Some((scale, theta, t)) = fit.solve(0.0) else {
-            continue;
+        // The placement the walk implies, or (if it explains the outline worse) the one
+        // the seed alone implied: a walk that wandered off must not lose a good start.
+        let v = |pl| {
+            verify::verify(
+                fd.grid,
+                &outline,
+                pl,
+                p.detection.verify_tolerance,
+                sin_tol,
+                None,
+            )
         };
-        let pl = Placement {
-            t,
-            scale,
-            aspect: 1.0,
-            theta: theta.clamp(-max_rot, max_rot),
+        let from_seed = v(seed.verdict.placement);
+        let verdict = match fit.solve(0.0) {
+            Some((scale, theta, t)) => {
+                let walked = v(Placement {
+                    t,
+                    scale,
+                    aspect: 1.0,
+                    theta: theta.clamp(-max_rot, max_rot),
+                });
+                if walked.score >= from_seed.score {
+                    walked
+                } else {
+                    from_seed
+                }
+            }
+            None => from_seed,
         };
-        let verdict = verify::verify(
-            fd.grid,
-            &outline,
-            pl,
-            p.detection.verify_tolerance,
-            sin_tol,
-            None,
-        );
         let quality = walks.iter().map(|(_, w)| w.quality).sum::<f64>() / walks.len() as f64;
         pending.push((verdict, quality, walks));
     }

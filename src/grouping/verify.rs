@@ -194,8 +194,14 @@ pub fn clutter_support(grid: &SegmentGrid<'_>, bbox: [f64; 4], tau: f64, sin_tol
     let dirs = [
         [1.0, 0.0],
         [0.0, 1.0],
-        [0.70710678, 0.70710678],
-        [0.70710678, -0.70710678],
+        [
+            std::f64::consts::FRAC_1_SQRT_2,
+            std::f64::consts::FRAC_1_SQRT_2,
+        ],
+        [
+            std::f64::consts::FRAC_1_SQRT_2,
+            -std::f64::consts::FRAC_1_SQRT_2,
+        ],
     ];
     let mut sum = 0.0;
     let g = 8;
@@ -308,10 +314,10 @@ pub fn refine(
         let mut improved = true;
         while improved {
             improved = false;
-            for k in 0..5 {
+            for (k, &st) in step.iter().enumerate() {
                 for sign in [-1.0, 1.0] {
                     let mut pl = best.placement;
-                    let d = sign * step[k];
+                    let d = sign * st;
                     match k {
                         0 => pl.t[0] += d,
                         1 => pl.t[1] += d,
