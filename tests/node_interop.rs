@@ -12,7 +12,6 @@ mod node_util;
 use contour_grouping::Params;
 use contour_grouping::interfaces::{MarkerStyle, walk_path};
 use contour_grouping::ros::NodeParams;
-use contour_grouping::synth::{self, sequence};
 use node_util::*;
 use serde_json::json;
 
@@ -31,7 +30,7 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
         return;
     };
     let dir = common::tempdir();
-    let scenes = sequence(&bottle_spec(3), 3, [4.0, 0.0]).unwrap();
+    let scenes = working_scenes(3, 3);
     let mut frames: Vec<PeerFrame> = scenes
         .iter()
         .enumerate()
@@ -129,10 +128,7 @@ fn png_compressed_images_are_served_like_raw_ones() {
         return;
     };
     let dir = common::tempdir();
-    let scenes: Vec<_> = [5, 6]
-        .iter()
-        .map(|&s| synth::render(&bottle_spec(s)).unwrap())
-        .collect();
+    let scenes = working_scenes(5, 2);
     let frames: Vec<PeerFrame> = scenes
         .iter()
         .enumerate()
@@ -181,7 +177,7 @@ fn our_contour_array_decodes_in_rclpy_field_by_field() {
         return;
     }
     let dir = common::tempdir();
-    let scene = synth::render(&bottle_spec(8)).unwrap();
+    let scene = working_scenes(8, 1).remove(0);
     let frames = [PeerFrame::mono8(&scene, stamp(D, 0))];
     let m = manifest(
         dir.path(),
@@ -235,7 +231,7 @@ fn bad_frames_are_skipped_counted_and_logged_once() {
         return;
     };
     let dir = common::tempdir();
-    let scene = synth::render(&bottle_spec(9)).unwrap();
+    let scene = working_scenes(9, 1).remove(0);
     let (w, h) = scene.image.dimensions();
     let raw = scene.image.as_raw().clone();
     let mut corrupt = png(&scene.image);

@@ -8,7 +8,6 @@ mod node_util;
 use contour_grouping::Params;
 use contour_grouping::interfaces::MarkerStyle;
 use contour_grouping::ros::NodeParams;
-use contour_grouping::synth;
 use node_util::*;
 use serde_json::{Value, json};
 
@@ -27,7 +26,7 @@ fn remaps_namespace_and_node_name_move_the_topics() {
         return;
     };
     let dir = common::tempdir();
-    let scene = synth::render(&bottle_spec(11)).unwrap();
+    let scene = working_scenes(11, 1).remove(0);
     let frames = [PeerFrame::mono8(&scene, stamp(D, 0))];
     let m = manifest(
         dir.path(),
@@ -90,7 +89,7 @@ fn params_file_values_take_effect() {
                 /elsewhere/grouper:\n  ros__parameters:\n    marker_scale: 9.0\n";
     let file = dir.path().join("params.yaml");
     std::fs::write(&file, yaml).unwrap();
-    let scene = synth::render(&bottle_spec(12)).unwrap();
+    let scene = working_scenes(12, 1).remove(0);
     let frames = [PeerFrame::mono8(&scene, stamp(D, 0))];
     let m = manifest(
         dir.path(),

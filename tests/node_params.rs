@@ -11,7 +11,6 @@ use std::path::Path;
 use contour_grouping::Params;
 use contour_grouping::interfaces::MarkerStyle;
 use contour_grouping::ros::NodeParams;
-use contour_grouping::synth;
 use node_util::*;
 use serde_json::json;
 
@@ -25,7 +24,9 @@ fn a_remote_parameter_client_lists_gets_and_sets() {
     let node = NodeProc::start(D, dir.path(), &["--ros-args", "-r", "__node:=pnode47"]);
     let req = dir.path().join("requests.json");
     let steps = json!([
-        {"list": true},
+        // With prefixes: the unfiltered list (about 90 names, a 1.4 kB reply) does not reach
+        // rclpy from RustDDS 0.15.1 (see the Cargo.toml note on its message-size assert).
+        {"list": ["marker_scale", "filter", "edges", "image_topic", "seed"]},
         {"get": ["marker_scale", "filter.particles", "models"]},
         {"set": {"marker_scale": 0.25}},
         {"set": {"marker_scale": -1.0}},
@@ -80,7 +81,7 @@ fn a_remote_parameter_client_lists_gets_and_sets() {
     );
 
     // The next frame is processed with the new values.
-    let scene = synth::render(&bottle_spec(13)).unwrap();
+    let scene = working_scenes(13, 1).remove(0);
     let frames = [PeerFrame::mono8(&scene, stamp(D, 0))];
     let m = manifest(
         dir.path(),

@@ -179,10 +179,23 @@ pub(super) fn run(
         } else {
             &mut Quiet
         };
-        let result = match pipeline.run(FrameInput::Image(&gray), observer) {
-            Ok(r) => r,
-            Err(e) => {
+        // A panic inside the engine is counted like an error and the node keeps serving.
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pipeline.run(FrameInput::Image(&gray), observer)
+        }));
+        let result = match run {
+            Ok(Ok(r)) => r,
+            Ok(Err(e)) => {
                 stats.error(topic, &format!("pipeline: {e}"));
+                continue;
+            }
+            Err(panic) => {
+                let why = panic
+                    .downcast_ref::<String>()
+                    .map(String::as_str)
+                    .or_else(|| panic.downcast_ref::<&str>().copied())
+                    .unwrap_or("unknown");
+                stats.error(topic, &format!("pipeline panicked: {why}"));
                 continue;
             }
         };

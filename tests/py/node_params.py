@@ -3,7 +3,7 @@
 Usage: python node_params.py NODE_FQN REQUESTS.json OUT.json
 
 REQUESTS.json: a list of steps, run in order:
-  {"list": true}                         -> {"names": [...]}
+  {"list": true} or {"list": [prefix...]} -> {"names": [...]}
   {"get": ["a", "b"]}                    -> {"values": {"a": value or null}}
   {"set": {"name": value}}               -> {"results": {"name": [successful, reason]}}
 A value is JSON: bool, int, float, string, or a list of one of them.
@@ -37,7 +37,8 @@ def main():
     results = []
     for step in requests:
         if "list" in step:
-            r = call(node, client.list_parameters())
+            prefixes = step["list"] if isinstance(step["list"], list) else None
+            r = call(node, client.list_parameters(prefixes=prefixes))
             results.append({"names": sorted(r.result.names)})
         elif "get" in step:
             r = call(node, client.get_parameters(step["get"]))
