@@ -221,7 +221,9 @@ pub fn direct(graph: &Graph, route: &Route) -> Route {
 pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skeleton> {
     check_mask(mask, what)?;
     let mut notes = Vec::new();
-    let (part, dropped) = contour::largest_part(mask);
+    // Work on the bounding box of the nonzero pixels only.
+    let (pre, pre_offset) = crop(mask);
+    let (part, dropped) = contour::largest_part(&pre);
     if !dropped.is_empty() {
         notes.push(format!(
             "kept the largest of {} parts; dropped parts of {dropped:?} pixels",
@@ -229,6 +231,7 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
         ));
     }
     let (mut work, offset) = crop(&part);
+    let offset = (offset.0 + pre_offset.0, offset.1 + pre_offset.1);
     let area = work.pixels().filter(|q| q.0[0] > 0).count();
     let min_hole = (p.hole_min_fraction * area as f64).ceil() as usize;
     let (filled, kept) = contour::fill_small_holes(&mut work, min_hole);

@@ -72,7 +72,9 @@ fn subtree(graph: &Graph, lengths: &[f64], j: usize, b: usize) -> Option<Subtree
 }
 
 /// Pixels of the shape inside the maximal disks of the subtree's skeleton pixels but outside
-/// the junction's own disk: what the subtree adds to the reconstruction.
+/// the junction's own disk: what the subtree adds to the reconstruction. Counting stops at
+/// `limit` (only "below the limit or not" matters).
+#[allow(clippy::too_many_arguments)]
 fn added_area(
     ft: &FeatureTransform,
     inside: &[bool],
@@ -80,20 +82,30 @@ fn added_area(
     t: &Subtree,
     j: usize,
     r_j: f64,
+    limit: f64,
 ) -> f64 {
     let w = graph.w;
     let h = inside.len() / w;
     let jp = graph.nodes[j].pixels[0];
     let (jx, jy) = ((jp % w) as f64, (jp / w) as f64);
-    let disks: Vec<(f64, f64, f64)> = t
-        .branches
-        .iter()
-        .flat_map(|&e| graph.branches[e].pixels.iter())
-        .map(|&p| {
+    // Disks along each branch, one every quarter radius (neighbours overlap almost wholly),
+    // and always the branch's last one.
+    let mut disks: Vec<(f64, f64, f64)> = Vec::new();
+    for &e in &t.branches {
+        let px = &graph.branches[e].pixels;
+        let mut last: Option<(f64, f64, f64)> = None;
+        for (k, &p) in px.iter().enumerate() {
             let (x, y) = (p % w, p / w);
-            (x as f64, y as f64, ft.dist(x, y) + 0.5)
-        })
-        .collect();
+            let d = (x as f64, y as f64, ft.dist(x, y) + 0.5);
+            let far = last.is_none_or(|l| (d.0 - l.0).hypot(d.1 - l.1) >= (l.2 / 4.0).max(1.0));
+            if far || k + 1 == px.len() {
+                disks.push(d);
+                last = Some(d);
+            }
+        }
+    }
+    // Largest disks first: most covered pixels are found in the first few.
+    disks.sort_by(|a, b| b.2.total_cmp(&a.2));
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for &(x, y, r) in &disks {
         x0 = x0.min(x - r);
@@ -103,18 +115,22 @@ fn added_area(
     }
     let clampx = |v: f64| v.clamp(0.0, (w - 1) as f64) as usize;
     let clampy = |v: f64| v.clamp(0.0, (h - 1) as f64) as usize;
+    let r_j2 = r_j * r_j;
     let mut count = 0usize;
     for y in clampy(y0.floor())..=clampy(y1.ceil()) {
         for x in clampx(x0.floor())..=clampx(x1.ceil()) {
             let (fx, fy) = (x as f64, y as f64);
-            if !inside[y * w + x] || (fx - jx).hypot(fy - jy) <= r_j {
+            if !inside[y * w + x] || (fx - jx).powi(2) + (fy - jy).powi(2) <= r_j2 {
                 continue;
             }
-            if disks
+            let covered = disks
                 .iter()
-                .any(|&(dx, dy, r)| (fx - dx).hypot(fy - dy) <= r)
-            {
+                .any(|&(dx, dy, r)| (fx - dx).powi(2) + (fy - dy).powi(2) <= r * r);
+            if covered {
                 count += 1;
+                if count as f64 >= limit {
+                    return count as f64;
+                }
             }
         }
     }
@@ -166,9 +182,15 @@ pub fn remove_ligatures(
             }
             if let Some(t) = subtree(graph, &lengths, j, b)
                 && {
-                    let added = added_area(ft, inside, graph, &t, j, radius[j]);
-                    added < share * shape_area
-                        || (t.depth < ratio * radius[j] && added < area * radius[j].powi(2))
+                    let by_share = share * shape_area;
+                    let shallow = t.depth < ratio * radius[j];
+                    let by_radius = if shallow {
+                        area * radius[j].powi(2)
+                    } else {
+                        0.0
+                    };
+                    let limit = by_share.max(by_radius);
+                    added_area(ft, inside, graph, &t, j, radius[j], limit) < limit
                 }
             {
                 cands.push((t.depth / radius[j], j, b, t));
