@@ -184,8 +184,8 @@ mod tests {
             let ft = feature_transform(&f, w, h);
             let expected = brute(&f, w, h);
             prop_assert_eq!(&ft.dist2, &expected);
-            for i in 0..w * h {
-                if expected[i] == i64::MAX {
+            for (i, &e) in expected.iter().enumerate() {
+                if e == i64::MAX {
                     prop_assert_eq!(ft.feature[i], NO_FEATURE);
                     continue;
                 }
@@ -193,7 +193,7 @@ mod tests {
                 prop_assert!(f[j], "feature of pixel {} is not a feature", i);
                 let (x, y) = ((i % w) as i64, (i / w) as i64);
                 let (fx, fy) = ((j % w) as i64, (j / w) as i64);
-                prop_assert_eq!((x - fx).pow(2) + (y - fy).pow(2), expected[i]);
+                prop_assert_eq!((x - fx).pow(2) + (y - fy).pow(2), e);
             }
         }
     }

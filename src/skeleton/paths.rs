@@ -148,6 +148,7 @@ fn added_area(
 /// branch, that branch is prolonged along its own direction to the contour, so every path
 /// still starts and ends on the contour. Two end points always remain, and a junction is
 /// never reduced to a single terminal branch (its two last branches stay as one path).
+#[allow(clippy::too_many_arguments)] // the ligature test's three thresholds, kept apart
 pub fn remove_ligatures(
     grid: &mut [bool],
     anchors: &mut [bool],
