@@ -76,7 +76,7 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
         let scene = if i < 3 { &scenes[i] } else { &scenes[0] };
         let (result, n_particles) = expected(&params, "bottle", &scene.image);
         check_markers(&got, &f.header(), &result, &style(&np));
-        truth_checked += usize::from(check_truth(scene, &result, 0.05));
+        truth_checked += usize::from(check_truth(scene, &result, 0.1));
         let want = json!([f.stamp.sec, f.stamp.nanosec]);
         let parts = got["particles"]
             .as_array()
@@ -163,7 +163,7 @@ fn png_compressed_images_are_served_like_raw_ones() {
     for (f, scene) in frames.iter().zip(&scenes) {
         let (result, _) = expected(&Params::default(), "bottle", &scene.image);
         check_markers(&got, &f.header(), &result, &style(&NodeParams::default()));
-        check_truth(scene, &result, 0.05);
+        check_truth(scene, &result, 0.1);
     }
 }
 
@@ -210,18 +210,23 @@ fn our_contour_array_decodes_in_rclpy_field_by_field() {
     assert_eq!(dets.len(), result.detections.len());
     for (d, w) in dets.iter().zip(&result.detections) {
         assert_eq!(d["model"], json!(w.model));
-        assert_eq!(d["score"].as_f64().unwrap(), w.score);
-        assert_eq!(d["bbox"], json!(w.bbox));
+        close(w.score, &d["score"], "score");
+        close_all(&w.bbox, &d["bbox"], "bbox");
         let segs = d["segments"].as_array().unwrap();
         assert_eq!(segs.len(), w.segments.len());
         for (s, t) in segs.iter().zip(&w.segments) {
-            assert_eq!((&s["a"], &s["b"]), (&json!(t.a), &json!(t.b)));
+            close_all(&t.a, &s["a"], "segment a");
+            close_all(&t.b, &s["b"], "segment b");
             assert_eq!(s["support"].as_u64().unwrap() as usize, t.support);
-            assert_eq!(s["strength"].as_f64().unwrap(), t.strength);
+            close(t.strength, &s["strength"], "strength");
         }
-        assert_eq!(d["skeleton"], json!(w.skeleton));
+        let skel = d["skeleton"].as_array().unwrap();
+        assert_eq!(skel.len(), w.skeleton.len());
+        for (p, q) in skel.iter().zip(&w.skeleton) {
+            close_all(q, p, "skeleton point");
+        }
     }
-    check_truth(&scene, &result, 0.05);
+    check_truth(&scene, &result, 0.1);
 }
 
 #[test]

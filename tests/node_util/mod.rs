@@ -287,7 +287,9 @@ pub fn markers_of<'a>(got: &'a Value, stamp: Time) -> &'a Value {
         .unwrap_or_else(|| panic!("no markers with stamp {want}; got {}", got["markers"]))
 }
 
-fn close(a: f64, b: &Value, what: &str) {
+/// `b` (a JSON number) equals `a` to 1e-9 relative: serde_json's default float parsing may be
+/// one ulp off the exact value Python printed.
+pub fn close(a: f64, b: &Value, what: &str) {
     let b = b
         .as_f64()
         .unwrap_or_else(|| panic!("{what}: {b} is not a number"));
@@ -295,6 +297,17 @@ fn close(a: f64, b: &Value, what: &str) {
         (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
         "{what}: want {a}, got {b}"
     );
+}
+
+/// Each of `a` close to the JSON array `b`'s element.
+pub fn close_all(a: &[f64], b: &Value, what: &str) {
+    let b = b
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: {b} is not an array"));
+    assert_eq!(a.len(), b.len(), "{what}: length");
+    for (x, y) in a.iter().zip(b) {
+        close(*x, y, what);
+    }
 }
 
 /// Checks the markers rclpy received for one frame against what the node had to send:
