@@ -15,7 +15,7 @@ use crate::params::SegmentParams;
 /// their lines when it lies within `corner_snap` of both, the lines differ in angle by at least
 /// `merge_angle_deg`, and an edge pixel lies within `2 em_sigma` of the crossing. Closest pairs
 /// first; each end moves at most
-/// once, and never so that its segment flips.
+/// once, and never so that its segment flips or gets shorter than `min_length`.
 pub fn snap(segs: &mut [Segment], edges: &EdgeMap, p: &SegmentParams) {
     let reach = p.corner_snap;
     if segs.len() < 2 || reach <= 0.0 {
@@ -65,7 +65,7 @@ pub fn snap(segs: &mut [Segment], edges: &EdgeMap, p: &SegmentParams) {
         let keeps_direction = |s: &Segment, e: usize| {
             let (a, b) = if e == 0 { (x, s.b) } else { (s.a, x) };
             let d = s.direction();
-            (b[0] - a[0]) * d[0] + (b[1] - a[1]) * d[1] > 0.0
+            (b[0] - a[0]) * d[0] + (b[1] - a[1]) * d[1] >= p.min_length
         };
         if !keeps_direction(&segs[i], ei) || !keeps_direction(&segs[j], ej) {
             continue;

@@ -1,0 +1,129 @@
+//! Bad and unusual input to the front end: unreadable and empty files, empty edge maps,
+//! 16-bit and colour images, and the `segments` subcommand end to end.
+
+mod common;
+
+use std::process::Command;
+
+use contour_grouping::edges;
+use contour_grouping::params::Params;
+use contour_grouping::segments;
+use image::{GrayImage, ImageBuffer, Luma, Rgb, RgbImage};
+
+#[test]
+fn unreadable_and_empty_files_are_errors_naming_the_file() {
+    let dir = common::tempdir();
+    let missing = dir.path().join("missing.png");
+    let err = edges::load_gray(&missing).unwrap_err().to_string();
+    assert!(err.contains("missing.png"), "{err}");
+    let junk = dir.path().join("junk.png");
+    std::fs::write(&junk, b"not an image at all").unwrap();
+    let err = edges::load_gray(&junk).unwrap_err().to_string();
+    assert!(err.contains("junk.png"), "{err}");
+    // A PGM header announcing zero columns.
+    let empty = dir.path().join("empty.pgm");
+    std::fs::write(&empty, b"P5\n0 4\n255\n").unwrap();
+    let err = edges::load_gray(&empty).unwrap_err().to_string();
+    assert!(err.contains("empty.pgm"), "{err}");
+}
+
+#[test]
+fn zero_size_images_are_errors() {
+    let p = Params::default();
+    assert!(edges::from_image(&GrayImage::new(0, 0), &p.edges).is_err());
+    assert!(edges::from_edge_map(&GrayImage::new(7, 0), &p.edges).is_err());
+}
+
+#[test]
+fn an_edge_map_without_edges_gives_no_segments() {
+    let p = Params::default();
+    let blank = GrayImage::from_pixel(64, 48, Luma([3]));
+    let map = edges::from_edge_map(&blank, &p.edges).unwrap();
+    assert_eq!(map.edge_pixels(), 0);
+    assert!(segments::fit(&map, &p.segments).is_empty());
+    let flat = edges::from_image(&GrayImage::from_pixel(64, 48, Luma([120])), &p.edges).unwrap();
+    assert!(segments::fit(&flat, &p.segments).is_empty());
+}
+
+/// A bright rectangle on a dark ground, as 16-bit gray and as RGB.
+fn rectangle_u16() -> ImageBuffer<Luma<u16>, Vec<u16>> {
+    ImageBuffer::from_fn(80, 60, |x, y| {
+        let inside = (20..60).contains(&x) && (15..45).contains(&y);
+        Luma([if inside { 50_000 } else { 8_000 }])
+    })
+}
+
+#[test]
+fn sixteen_bit_and_colour_images_are_scaled_to_8_bit() {
+    let dir = common::tempdir();
+    let p16 = dir.path().join("rect16.png");
+    rectangle_u16().save(&p16).unwrap();
+    let g = edges::load_gray(&p16).unwrap();
+    let scaled = |v: f64| (v * 255.0 / 65_535.0).round() as u8;
+    assert_eq!(g.get_pixel(40, 30).0[0], scaled(50_000.0));
+    assert_eq!(g.get_pixel(2, 2).0[0], scaled(8_000.0));
+    let prgb = dir.path().join("rect.png");
+    RgbImage::from_fn(80, 60, |x, y| {
+        let v = if (20..60).contains(&x) && (15..45).contains(&y) {
+            200
+        } else {
+            30
+        };
+        Rgb([v, v, v])
+    })
+    .save(&prgb)
+    .unwrap();
+    let c = edges::load_gray(&prgb).unwrap();
+    assert_eq!(c.get_pixel(40, 30).0[0], 200);
+    // Both give the rectangle's four sides.
+    let p = Params::default();
+    for img in [g, c] {
+        let segs = segments::fit(&edges::from_image(&img, &p.edges).unwrap(), &p.segments);
+        assert_eq!(segs.len(), 4, "{segs:?}");
+    }
+}
+
+#[test]
+fn segments_cli_writes_json_and_preview() {
+    let dir = common::tempdir();
+    let img = dir.path().join("rect16.png");
+    rectangle_u16().save(&img).unwrap();
+    let json = dir.path().join("segs.json");
+    let png = dir.path().join("preview.png");
+    let out = Command::new(common::binary())
+        .args(["segments", "--image"])
+        .arg(&img)
+        .arg("-o")
+        .arg(&json)
+        .arg("--preview")
+        .arg(&png)
+        .args(["--set", "segments.min_length=10"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(v["width"], 80);
+    assert_eq!(v["segments"].as_array().unwrap().len(), 4);
+    let preview = image::open(&png).unwrap();
+    assert_eq!((preview.width(), preview.height()), (80, 60));
+
+    // Unreadable input: exit code 1 and the file named.
+    let out = Command::new(common::binary())
+        .args(["segments", "--edges", "/nonexistent/x_edges.tif", "-o"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("x_edges.tif"));
+    // Neither input given.
+    let out = Command::new(common::binary())
+        .args(["segments", "-o"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}
