@@ -287,6 +287,7 @@ pub fn hypotheses(
             )
         };
         let from_seed = v(seed.verdict.placement);
+        let range = scale_range(model, fd.height, p);
         let verdict = match fit.solve(0.0) {
             Some((scale, theta, t)) => {
                 let walked = v(Placement {
@@ -295,7 +296,8 @@ pub fn hypotheses(
                     aspect: 1.0,
                     theta: theta.clamp(-max_rot, max_rot),
                 });
-                if walked.score >= from_seed.score {
+                let in_range = (range[0]..=range[1]).contains(&scale);
+                if in_range && walked.score >= from_seed.score {
                     walked
                 } else {
                     from_seed

@@ -321,7 +321,12 @@ pub fn refine(
                     match k {
                         0 => pl.t[0] += d,
                         1 => pl.t[1] += d,
-                        2 => pl.scale *= d.exp(),
+                        // Scale stays within 1.5x of the start: a collapsing outline would
+                        // find "support" on a single segment.
+                        2 => {
+                            pl.scale =
+                                (pl.scale * d.exp()).clamp(start.scale / 1.5, start.scale * 1.5)
+                        }
                         3 => pl.aspect = (pl.aspect * d.exp()).clamp(0.7, 1.4),
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
