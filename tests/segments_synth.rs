@@ -68,7 +68,7 @@ fn polygon_cases() -> Vec<PolygonCase> {
     vec![
         PolygonCase {
             name: "triangle",
-            pts: regular(3, 0.55, -1.5708),
+            pts: regular(3, 0.55, -std::f64::consts::FRAC_PI_2),
             rotation_deg: 8.0,
         },
         PolygonCase {
@@ -199,7 +199,7 @@ fn greedy_min_segments(curve: &[Pt], tol: f64) -> usize {
             while i < n {
                 let mut j = i + 1;
                 // Extend the chord while every point between stays within tol.
-                while j + 1 <= n {
+                while j < n {
                     let a = curve[(start + i) % n];
                     let b = curve[(start + j + 1) % n];
                     let ok = (i + 1..=j)
@@ -244,7 +244,7 @@ fn curved_outlines_are_approximated_closely_and_economically() {
         };
         let scene = render_shapes(
             &spec(placement.clone(), 20 + k as u64, 5.0, 1.0),
-            &[shape.clone()],
+            std::slice::from_ref(shape),
         )
         .unwrap();
         let segs = front_end(&scene.image);

@@ -234,10 +234,10 @@ fn restructure(s: &State, p: &SegmentParams) -> Vec<Vec<usize>> {
     for run in s.runs() {
         let mut piece: Vec<usize> = Vec::new();
         for i in run {
-            if let Some(&last) = piece.last() {
-                if (i + n - last) % n > 1 {
-                    out.extend(split_poor(s.pts, std::mem::take(&mut piece), p));
-                }
+            if let Some(&last) = piece.last()
+                && (i + n - last) % n > 1
+            {
+                out.extend(split_poor(s.pts, std::mem::take(&mut piece), p));
             }
             piece.push(i);
         }
