@@ -31,13 +31,16 @@ impl From<(i64, i64, Option<i64>, usize)> for Cell {
     }
 }
 
+/// Per entity path and component: the full values of each cell, with its frame and step.
+type Values = BTreeMap<String, BTreeMap<String, Vec<(i64, i64, serde_json::Value)>>>;
+
 /// What rrd_summary.py prints.
 #[derive(Debug, Deserialize)]
 pub struct Summary {
     pub recordings: usize,
     pub application_id: Option<String>,
     rows: BTreeMap<String, BTreeMap<String, Vec<Cell>>>,
-    values: BTreeMap<String, BTreeMap<String, Vec<(i64, i64, serde_json::Value)>>>,
+    values: Values,
 }
 
 impl Summary {
