@@ -14,9 +14,9 @@ pub mod grouping;
 pub mod interfaces;
 pub mod model;
 pub mod params;
+pub mod replay;
 #[cfg(feature = "ros")]
 pub mod ros;
-pub mod replay;
 pub mod segments;
 pub mod skeleton;
 pub mod smoothness;

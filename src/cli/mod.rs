@@ -31,6 +31,8 @@ struct Cli {
     command: Command,
 }
 
+// Arguments are parsed once per run; boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Find models' contours in an image or edge map (the whole method) and print detections.

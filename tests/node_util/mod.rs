@@ -277,7 +277,7 @@ pub fn expected(params: &Params, model: &str, gray: &image::GrayImage) -> (Frame
 }
 
 /// The peer's record of the markers of the frame with `stamp`.
-pub fn markers_of<'a>(got: &'a Value, stamp: Time) -> &'a Value {
+pub fn markers_of(got: &Value, stamp: Time) -> &Value {
     let want = json!([stamp.sec, stamp.nanosec]);
     got["markers"]
         .as_array()
