@@ -4,12 +4,18 @@
 //! contour_grouping node [--model bottle] [--config cfg.yaml] [--set filter.particles=50] \
 //!     [--ros-args -r image:=/camera/image_raw -r __ns:=/cam -p enable_debug_image:=true \
 //!      --params-file params.yaml]
+//! contour_grouping node --model bottle --rerun-save node.rrd   # every processed frame
 //! ```
+//!
+//! With a Rerun flag every processed frame is recorded (timelines `frame`: the processed
+//! frame's index, `stamp`: its image header stamp, `step`); the recording is flushed when the
+//! node stops on SIGINT or SIGTERM.
 
 use anyhow::Context;
 use contour_grouping::ros::{self, NodeConfig, NodeSetup};
 
 use super::common::ConfigArgs;
+use super::rerun::RerunArgs;
 
 /// Run the ROS 2 node: `image` in; `~/contours`, `~/markers`, `~/particles`, `~/path`,
 /// `~/debug_image` out. ROS arguments (remaps, parameters) follow `--ros-args`.
@@ -21,6 +27,8 @@ pub struct NodeArgs {
     pub models: Vec<String>,
     #[command(flatten)]
     pub config: ConfigArgs,
+    #[command(flatten)]
+    pub rerun: RerunArgs,
     /// `--ros-args ...` and anything after it, as rcl reads it.
     #[arg(
         trailing_var_arg = true,
@@ -49,5 +57,11 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
         setup.resolver.fully_qualified_node(),
         setup.config.node.models
     );
-    ros::run(setup).context("running the node")
+    let fqn = setup.resolver.fully_qualified_node();
+    let viz = args.rerun.start("node", &fqn)?;
+    if !viz.enabled() {
+        return ros::run(setup).context("running the node");
+    }
+    let viz = ros::run_observed(setup, viz).context("running the node")?;
+    viz.finish().context("finishing the Rerun recording")
 }

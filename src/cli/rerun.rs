@@ -11,6 +11,7 @@
 //! viz.observer().set_stamp(header_ns); // optional, per frame
 //! let result = pipeline.run(input, viz.observer())?; // or &mut Tee(&mut other, viz.observer())
 //! viz.finish()?;
+//! // or hand the whole session to a thread: `let viz = ros::run_observed(setup, viz)?;`
 //! ```
 
 use std::path::PathBuf;
@@ -112,45 +113,44 @@ impl Session {
     }
 }
 
-/// Two observers that both see every call, the first first (e.g. `detect`'s preview and
-/// the Rerun session).
-pub struct Tee<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
+/// The library's observer pair, re-exported for the subcommands (`detect`'s preview and the
+/// Rerun session).
+pub use contour_grouping::grouping::observer::Tee;
 
-impl Observer for Tee<'_> {
+/// The session is itself an observer (its recording's, or none), so a subcommand can hand
+/// it by value to a thread that owns it, e.g. the node's pipeline worker, and get it back
+/// to [`Session::finish`].
+impl Observer for Session {
     fn set_stamp(&mut self, nanos_since_epoch: i64) {
-        self.0.set_stamp(nanos_since_epoch);
-        self.1.set_stamp(nanos_since_epoch);
+        self.observer().set_stamp(nanos_since_epoch);
     }
     fn frame(&mut self, width: u32, height: u32, image: Option<&GrayImage>) {
-        self.0.frame(width, height, image);
-        self.1.frame(width, height, image);
+        self.observer().frame(width, height, image);
     }
     fn edges(&mut self, edges: &GrayImage) {
-        self.0.edges(edges);
-        self.1.edges(edges);
+        self.observer().edges(edges);
     }
     fn segments(&mut self, segments: &[Segment]) {
-        self.0.segments(segments);
-        self.1.segments(segments);
+        self.observer().segments(segments);
     }
     fn centers(&mut self, centers: &[[f64; 3]]) {
-        self.0.centers(centers);
-        self.1.centers(centers);
+        self.observer().centers(centers);
     }
     fn placed_path(&mut self, model: &str, path: usize, start: usize, points: &[[f64; 3]]) {
-        self.0.placed_path(model, path, start, points);
-        self.1.placed_path(model, path, start, points);
+        self.observer().placed_path(model, path, start, points);
     }
     fn wants_particles(&self) -> bool {
-        self.0.wants_particles() || self.1.wants_particles()
+        #[cfg(feature = "viz")]
+        if let Some(obs) = &self.observer {
+            return obs.wants_particles();
+        }
+        self.off.wants_particles()
     }
     fn step(&mut self, step: &StepView<'_>) {
-        self.0.step(step);
-        self.1.step(step);
+        self.observer().step(step);
     }
     fn detections(&mut self, detections: &[Detection]) {
-        self.0.detections(detections);
-        self.1.detections(detections);
+        self.observer().detections(detections);
     }
 }
 

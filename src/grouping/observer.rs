@@ -71,3 +71,102 @@ impl Observer for NoObserver {
         false
     }
 }
+
+/// Two observers that both see every call, the first first (e.g. the node's particle cloud
+/// and a Rerun recording, or `detect`'s preview and the Rerun session).
+pub struct Tee<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
+
+impl Observer for Tee<'_> {
+    fn set_stamp(&mut self, nanos_since_epoch: i64) {
+        self.0.set_stamp(nanos_since_epoch);
+        self.1.set_stamp(nanos_since_epoch);
+    }
+    fn frame(&mut self, width: u32, height: u32, image: Option<&GrayImage>) {
+        self.0.frame(width, height, image);
+        self.1.frame(width, height, image);
+    }
+    fn edges(&mut self, edges: &GrayImage) {
+        self.0.edges(edges);
+        self.1.edges(edges);
+    }
+    fn segments(&mut self, segments: &[Segment]) {
+        self.0.segments(segments);
+        self.1.segments(segments);
+    }
+    fn centers(&mut self, centers: &[[f64; 3]]) {
+        self.0.centers(centers);
+        self.1.centers(centers);
+    }
+    fn placed_path(&mut self, model: &str, path: usize, start: usize, points: &[[f64; 3]]) {
+        self.0.placed_path(model, path, start, points);
+        self.1.placed_path(model, path, start, points);
+    }
+    fn wants_particles(&self) -> bool {
+        self.0.wants_particles() || self.1.wants_particles()
+    }
+    fn step(&mut self, step: &StepView<'_>) {
+        self.0.step(step);
+        self.1.step(step);
+    }
+    fn detections(&mut self, detections: &[Detection]) {
+        self.0.detections(detections);
+        self.1.detections(detections);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Counts the calls it sees.
+    #[derive(Default)]
+    struct Count {
+        stamp: Option<i64>,
+        frames: usize,
+        steps: usize,
+        wants: bool,
+    }
+
+    impl Observer for Count {
+        fn set_stamp(&mut self, ns: i64) {
+            self.stamp = Some(ns);
+        }
+        fn frame(&mut self, _: u32, _: u32, _: Option<&GrayImage>) {
+            self.frames += 1;
+        }
+        fn wants_particles(&self) -> bool {
+            self.wants
+        }
+        fn step(&mut self, _: &StepView<'_>) {
+            self.steps += 1;
+        }
+    }
+
+    #[test]
+    fn tee_forwards_every_call_to_both_and_wants_what_either_wants() {
+        let (mut a, mut b) = (Count::default(), Count::default());
+        {
+            let mut tee = Tee(&mut a, &mut b);
+            assert!(!tee.wants_particles());
+            tee.set_stamp(7);
+            tee.frame(2, 2, None);
+            let step = StepView {
+                model: "m",
+                path: 0,
+                start: 0,
+                step: 0,
+                particles: &[],
+                n_eff: 1.0,
+                candidates: 0,
+                resampled: false,
+            };
+            tee.step(&step);
+        }
+        for c in [&a, &b] {
+            assert_eq!((c.stamp, c.frames, c.steps), (Some(7), 1, 1));
+        }
+        b.wants = true;
+        assert!(Tee(&mut a, &mut b).wants_particles());
+        assert!(!Tee(&mut a, &mut NoObserver).wants_particles());
+    }
+}

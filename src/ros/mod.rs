@@ -7,5 +7,5 @@ pub mod params;
 mod stats;
 mod worker;
 
-pub use node::{DEFAULT_NODE_NAME, NodeSetup, load_models, run};
+pub use node::{DEFAULT_NODE_NAME, NodeSetup, load_models, run, run_observed};
 pub use params::{NodeConfig, NodeParams};

@@ -21,6 +21,7 @@ use super::params::{NodeConfig, json_to_ros};
 use super::stats::Stats;
 use super::worker::{self, Outputs};
 use crate::error::{Error, Result};
+use crate::grouping::{NoObserver, Observer};
 use crate::interfaces::{CompressedImage, Image, RosMessage};
 use crate::model::{ShapeModel, build_builtin};
 
@@ -262,15 +263,24 @@ async fn receive<M: RosMessage + 'static>(
 
 /// Runs the node until SIGINT or SIGTERM.
 pub fn run(setup: NodeSetup) -> Result<()> {
+    run_observed(setup, NoObserver).map(drop)
+}
+
+/// [`run`] with `observer` seeing every processed frame (after its stamp is set from the
+/// image header with [`Observer::set_stamp`]), e.g. a Rerun recording; the pipeline thread
+/// owns it while the node runs, and it is handed back after a clean shutdown so that the
+/// caller can flush it. The node's own observer (the particle cloud) and this one see the
+/// frame through a [`Tee`](crate::grouping::observer::Tee).
+pub fn run_observed<O: Observer + Send + 'static>(setup: NodeSetup, observer: O) -> Result<O> {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .map_err(|e| Error::input("tokio runtime", e))?;
-    rt.block_on(serve(setup))
+    rt.block_on(serve(setup, observer))
 }
 
-async fn serve(setup: NodeSetup) -> Result<()> {
+async fn serve<O: Observer + Send + 'static>(setup: NodeSetup, mut observer: O) -> Result<O> {
     let NodeSetup {
         resolver,
         config,
@@ -339,7 +349,18 @@ async fn serve(setup: NodeSetup) -> Result<()> {
         );
         std::thread::Builder::new()
             .name("pipeline".into())
-            .spawn(move || worker::run(models, outputs, &slot, &stats, &shared, &stop))
+            .spawn(move || {
+                worker::run(
+                    models,
+                    outputs,
+                    &slot,
+                    &stats,
+                    &shared,
+                    &stop,
+                    &mut observer,
+                );
+                observer
+            })
             .map_err(|e| Error::input("pipeline thread", e))?
     };
     let period = std::time::Duration::from_secs_f64(config.node.stats_period_s);
@@ -364,13 +385,13 @@ async fn serve(setup: NodeSetup) -> Result<()> {
     for t in &tasks {
         t.abort();
     }
-    tokio::task::spawn_blocking(move || worker.join())
+    let observer = tokio::task::spawn_blocking(move || worker.join())
         .await
         .map_err(|e| Error::input("pipeline thread", e))?
         .map_err(|_| Error::input("pipeline thread", "panicked"))?;
     tracing::info!("final counters: {}", stats.summary(true));
     node.stop_spinner();
-    Ok(())
+    Ok(observer)
 }
 
 async fn wait_for_signal() -> Result<()> {

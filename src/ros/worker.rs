@@ -12,7 +12,8 @@ use ros2_client::Publisher;
 use super::node::{Frame, Shared, Slot};
 use super::params::NodeConfig;
 use super::stats::Stats;
-use crate::grouping::{FrameInput, FrameResult, Observer, Pipeline, StepView};
+use crate::grouping::observer::Tee;
+use crate::grouping::{FrameInput, FrameResult, NoObserver, Observer, Pipeline, StepView};
 use crate::interfaces::{
     ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose, PoseArray,
     decode_compressed, decode_image, frame_markers, head_pose, walk_path,
@@ -62,10 +63,6 @@ impl ParticleCloud {
     }
 }
 
-/// The observer that records nothing (particles not wanted).
-struct Quiet;
-impl Observer for Quiet {}
-
 fn limits(cfg: &NodeConfig) -> ImageLimits {
     ImageLimits {
         max_pixels: u64::try_from(cfg.node.max_image_pixels).unwrap_or(0),
@@ -111,7 +108,8 @@ fn publish<M: serde::Serialize>(p: &Publisher<M>, what: &str, msg: M, stats: &St
     }
 }
 
-/// The worker loop; returns when the slot is closed.
+/// The worker loop; returns when the slot is closed. `external` sees every frame given to
+/// the pipeline, its stamp set from the image header first.
 pub(super) fn run(
     models: Vec<ShapeModel>,
     out: Outputs,
@@ -119,6 +117,7 @@ pub(super) fn run(
     stats: &Stats,
     shared: &Shared,
     stop: &AtomicBool,
+    external: &mut dyn Observer,
 ) {
     let mut cfg = shared
         .config
@@ -174,14 +173,17 @@ pub(super) fn run(
             }
         };
         let mut cloud = ParticleCloud::default();
-        let observer: &mut dyn Observer = if cfg.node.publish_particles {
+        let mut quiet = NoObserver;
+        let own: &mut dyn Observer = if cfg.node.publish_particles {
             &mut cloud
         } else {
-            &mut Quiet
+            &mut quiet
         };
+        let mut observer = Tee(own, &mut *external);
+        observer.set_stamp(header.stamp.as_nanos());
         // A panic inside the engine is counted like an error and the node keeps serving.
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            pipeline.run(FrameInput::Image(&gray), observer)
+            pipeline.run(FrameInput::Image(&gray), &mut observer)
         }));
         let result = match run {
             Ok(Ok(r)) => r,
