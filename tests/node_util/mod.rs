@@ -82,6 +82,18 @@ pub fn final_counters(log: &str) -> [u64; 4] {
 
 /// Runs a Python peer script with `args` on domain `domain`; it must exit 0.
 pub fn run_peer(python: &Path, script: &str, domain: u16, args: &[&Path], node: &NodeProc) {
+    run_peer_env(python, script, domain, args, &[], node);
+}
+
+/// [`run_peer`] with extra environment variables for the peer.
+pub fn run_peer_env(
+    python: &Path,
+    script: &str,
+    domain: u16,
+    args: &[&Path],
+    env: &[(&str, &Path)],
+    node: &NodeProc,
+) {
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/py")
         .join(script);
@@ -89,6 +101,7 @@ pub fn run_peer(python: &Path, script: &str, domain: u16, args: &[&Path], node: 
         .arg(&script)
         .args(args)
         .env("ROS_DOMAIN_ID", domain.to_string())
+        .envs(env.iter().copied())
         .output()
         .expect("python peer runs");
     let log = std::fs::read_to_string(&node.log).unwrap_or_default();
