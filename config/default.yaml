@@ -79,6 +79,14 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)
   verify_weight: 0.7        # final score = this * verification + (1 - this) * walk likelihood
   outline_points: 200       # the model outline is resampled to this many points for verification
+  parts: 1                  # verification: outline cut into this many equal arcs, each scored alone
+  part_power: 1.0           # verification: power mean of the arcs' scores (1 = mean; < 1 wants all arcs)
+  strength_gamma: 0.5       # verification: a segment backs the outline by its edge strength^this
+  symmetry_weight: 0.0       # final score: weight of the skeleton's symmetry support (center points)
+  vote_seeds: 24            # seeds also from this many peaks of center-point votes (Hough; 0 = none)
+  vote_cell: 0.08           # vote bins: position cell, fraction of the placed model's height
+  vote_scale_step: 1.2      # vote bins: ratio between neighbouring scale bins
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
   refine_top: 6             # only this many best hypotheses per model and image are refined
+  walk_top: 10              # the particle filter walks from this many best verified placements
   bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

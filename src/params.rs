@@ -311,10 +311,32 @@ pub struct DetectionParams {
     pub verify_weight: f64,
     /// Points the model outline is resampled to for verification.
     pub outline_points: usize,
+    /// Verification: the outline is cut into this many arcs of equal length, each scored on
+    /// its own (1 = the outline as one whole).
+    pub parts: usize,
+    /// Verification: exponent of the power mean combining the arcs' scores (1 = mean; lower
+    /// values demand support all round the outline).
+    pub part_power: f64,
+    /// Verification: each segment backs the outline in proportion to its edge strength to
+    /// this power (0 = every segment alike).
+    pub strength_gamma: f64,
+    /// Weight of the symmetry support (how much of the placed skeleton center points back)
+    /// in the final score, against the verification-and-walk score.
+    pub symmetry_weight: f64,
+    /// Seeds also taken from the strongest placements the center points vote for
+    /// (generalised Hough transform over the skeleton paths; 0 = none).
+    pub vote_seeds: usize,
+    /// Vote bins: position cell as a fraction of the placed model's height.
+    pub vote_cell: f64,
+    /// Vote bins: ratio between neighbouring scale bins (above 1).
+    pub vote_scale_step: f64,
     /// Halvings of the step of the local search that refines a placement (0 = none).
     pub refine_rounds: usize,
     /// Only this many best hypotheses per model and image are refined.
     pub refine_top: usize,
+    /// The particle filter walks from this many best verified placements per model and
+    /// image (after non-maximum suppression); each walk is one detection.
+    pub walk_top: usize,
     /// The box is that of the grouped contour (`true`) or of the placed (refined) model
     /// outline (`false`, the default: a partial contour undershoots the object's box).
     pub bbox_from_contour: bool,
@@ -333,8 +355,16 @@ impl Default for DetectionParams {
             orientation_tolerance_deg: 30.0,
             verify_weight: 0.7,
             outline_points: 200,
+            parts: 1,
+            part_power: 1.0,
+            strength_gamma: 0.5,
+            symmetry_weight: 0.0,
+            vote_seeds: 24,
+            vote_cell: 0.08,
+            vote_scale_step: 1.2,
             refine_rounds: 3,
             refine_top: 6,
+            walk_top: 10,
             bbox_from_contour: false,
         }
     }
@@ -535,6 +565,7 @@ impl Params {
         c.at_least("detection.max_detections", d.max_detections, 1);
         c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
         c.at_least("detection.starts", d.starts, 1);
+        c.at_least("detection.walk_top", d.walk_top, 1);
         c.positive("detection.verify_tolerance", d.verify_tolerance);
         c.within(
             "detection.orientation_tolerance_deg",
@@ -544,6 +575,25 @@ impl Params {
         );
         c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
         c.at_least("detection.outline_points", d.outline_points, 8);
+        c.at_least("detection.parts", d.parts, 1);
+        c.positive("detection.vote_cell", d.vote_cell);
+        c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
+        c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
+        c.holds(
+            "detection.vote_scale_step",
+            d.vote_scale_step > 1.0,
+            "must be above 1",
+        );
+        c.holds(
+            "detection.parts",
+            d.parts <= d.outline_points,
+            "must not exceed detection.outline_points",
+        );
+        c.holds(
+            "detection.part_power",
+            d.part_power > 0.0 && d.part_power <= 1.0,
+            "must be in (0, 1]",
+        );
         match c.errors.into_iter().next() {
             Some(err) => Err(err),
             None => Ok(()),

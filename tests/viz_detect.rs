@@ -66,6 +66,7 @@ fn detections(json: &str) -> Vec<Detection> {
                     .map(|s| Segment::new([s[0], s[1]], [s[2], s[3]]))
                     .collect(),
                 skeleton: serde_json::from_value(d["skeleton"].clone()).unwrap(),
+                evidence: Default::default(),
             }
         })
         .collect()

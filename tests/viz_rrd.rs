@@ -35,6 +35,7 @@ fn detection(f: usize) -> Detection {
             Segment::new([30.0, 40.0], [30.0, 5.0]),
         ],
         skeleton: vec![[17.0, 10.0, 12.0], [17.0, 25.0, 12.0], [17.0, 35.0, 12.0]],
+        evidence: Default::default(),
     }
 }
 

@@ -45,6 +45,8 @@ pub struct DetectionRecord {
     pub boundary: Option<BoundaryScore>,
     /// The grouped segments `[x1, y1, x2, y2]`, in contour order.
     pub segments: Vec<[f64; 4]>,
+    /// The terms of the score.
+    pub evidence: crate::grouping::Evidence,
 }
 
 /// The metrics of one class's model over the set.
@@ -198,6 +200,7 @@ fn evaluate_class(
             matched_iou20: loose.matched[k],
             boundary,
             segments: d.segments.iter().map(|s| s.to_array()).collect(),
+            evidence: d.evidence,
         });
     }
     let ms: Vec<f64> = mine.iter().map(|p| p.ms).collect();

@@ -115,5 +115,6 @@ pub fn detection(
         bbox,
         segments,
         skeleton,
+        evidence: Default::default(),
     }
 }

@@ -118,7 +118,7 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
     let range = scale_range(model, fd.height, p);
     let max_rot = p.filter.max_rotation_deg.to_radians();
     let model_angle = plan.tangent[1].atan2(plan.tangent[0]);
-    let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
+    let check = verify::Check::of(p);
     // One seed per source-segment pair: its middle center.
     let mut by_pair: std::collections::BTreeMap<[usize; 2], Vec<u32>> = Default::default();
     for (i, c) in fd.centers.iter().enumerate() {
@@ -142,8 +142,7 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
                 theta,
             };
             let pl = placement_at(frame, [pk.x, pk.y], c.pos);
-            let verdict =
-                verify::quick(fd.grid, outline, pl, p.detection.verify_tolerance, sin_tol);
+            let verdict = verify::quick(fd.grid, outline, pl, &check);
             out.push(Seed {
                 start: Start {
                     model_index: plan.k0,
@@ -154,6 +153,16 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
                 verdict,
             });
         }
+    }
+    // Placements whole stretches of the skeleton vote for (`vote.rs`), as seeds at `k0`.
+    for pl in super::vote::placements(fd.centers, model, range, p, p.detection.vote_seeds) {
+        let frame = Frame {
+            scale: pl.scale,
+            theta: pl.theta,
+        };
+        let start = start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p);
+        let verdict = verify::quick(fd.grid, outline, pl, &check);
+        out.push(Seed { start, verdict });
     }
     out.sort_by(|a, b| {
         b.verdict
@@ -250,7 +259,13 @@ pub struct Hypothesis {
     pub verdict: Verdict,
 }
 
-/// All hypotheses of one model on one frame (one per start), unsorted.
+/// All hypotheses of one model on one frame, unsorted.
+///
+/// The seeds' placements are verified first (and the best `refine_top` refined), since
+/// the outline's verification is what ranks hypotheses across images; then the particle
+/// filter walks the skeleton only from the `walk_top` best placements left after
+/// non-maximum suppression, grouping their contours (Sects. 3 to 6). A walk whose fit
+/// explains the outline better than its placement replaces it.
 pub fn hypotheses(
     fd: &FrameData<'_>,
     model: &ShapeModel,
@@ -259,13 +274,60 @@ pub fn hypotheses(
     observer: &mut dyn Observer,
     steps: &mut usize,
 ) -> Vec<Hypothesis> {
-    let outline = Outline::of(model, p.detection.outline_points);
-    let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
-    let max_rot = p.filter.max_rotation_deg.to_radians();
-    let mut pending = Vec::new();
-    let coarse = Outline::of(model, (p.detection.outline_points / 4).max(8));
-    for (si, seed) in seeds(fd, model, &coarse, p).into_iter().enumerate() {
-        let main = walk(fd, model, 0, si, seed.start, p, rng, observer, steps);
+    let d = &p.detection;
+    let outline = Outline::of(model, d.outline_points);
+    let check = verify::Check::of(p);
+    let max_rot = check.max_rot;
+    let coarse = Outline::of(model, (d.outline_points / 4).max(8));
+    let v = |pl| verify::verify(fd.grid, &outline, pl, &check, None);
+    let mut placed: Vec<(Seed, Verdict)> = seeds(fd, model, &coarse, p)
+        .into_iter()
+        .map(|s| (s, v(s.verdict.placement)))
+        .collect();
+    placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
+    // Refine the best few placements only (the local search is costly).
+    for (_, verdict) in placed.iter_mut().take(d.refine_top) {
+        *verdict = verify::refine(
+            fd.grid,
+            &outline,
+            verdict.placement,
+            &check,
+            d.refine_rounds,
+        );
+    }
+    placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
+    let boxes: Vec<[f64; 4]> = placed
+        .iter()
+        .map(|(_, v)| verify::bbox_of(&outline.place(&v.placement).0))
+        .collect();
+    let mut kept: Vec<usize> = Vec::new();
+    for i in 0..placed.len() {
+        if kept.len() >= d.walk_top {
+            break;
+        }
+        if kept.iter().all(|&k| iou(&boxes[k], &boxes[i]) <= d.nms_iou) {
+            kept.push(i);
+        }
+    }
+    let range = scale_range(model, fd.height, p);
+    let main_plan = PathPlan::of(&model.paths[0]);
+    let pk0 = model.paths[0].points[main_plan.k0];
+    let mut out = Vec::new();
+    for (si, &i) in kept.iter().enumerate() {
+        let (seed, mut verdict) = placed[i];
+        let pl = verdict.placement;
+        let frame = Frame {
+            scale: pl.scale,
+            theta: pl.theta,
+        };
+        // Walk from the verified placement, or from the seed's own center when the
+        // placement did not move off it.
+        let start = if pl == seed.verdict.placement {
+            seed.start
+        } else {
+            start_near(fd, main_plan, [pk0.x, pk0.y, pk0.r], frame, &pl, p)
+        };
+        let main = walk(fd, model, 0, si, start, p, rng, observer, steps);
         let mut fit = main.fit;
         let mut walks = vec![(0usize, main)];
         for pi in 1..model.paths.len() {
@@ -274,60 +336,39 @@ pub fn hypotheses(
                 walks.push((pi, w));
             }
         }
-        // The placement the walk implies, or (if it explains the outline worse) the one
-        // the seed alone implied: a walk that wandered off must not lose a good start.
-        let v = |pl| {
-            verify::verify(
-                fd.grid,
-                &outline,
-                pl,
-                p.detection.verify_tolerance,
-                sin_tol,
-                None,
-            )
-        };
-        let from_seed = v(seed.verdict.placement);
-        let range = scale_range(model, fd.height, p);
-        let verdict = match fit.solve(0.0) {
-            Some((scale, theta, t)) => {
-                let walked = v(Placement {
-                    t,
-                    scale,
-                    aspect: 1.0,
-                    theta: theta.clamp(-max_rot, max_rot),
-                });
-                let in_range = (range[0]..=range[1]).contains(&scale);
-                if in_range && walked.score >= from_seed.score {
-                    walked
-                } else {
-                    from_seed
-                }
+        if let Some((scale, theta, t)) = fit.solve(0.0) {
+            let walked = v(Placement {
+                t,
+                scale,
+                aspect: 1.0,
+                theta: theta.clamp(-max_rot, max_rot),
+            });
+            if (range[0]..=range[1]).contains(&scale) && walked.score > verdict.score {
+                verdict = walked;
             }
-            None => from_seed,
-        };
+        }
         let quality = walks.iter().map(|(_, w)| w.quality).sum::<f64>() / walks.len() as f64;
-        pending.push((verdict, quality, walks));
-    }
-    // Refine the best few placements only (the local search is the costly part).
-    pending.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
-    let mut out = Vec::new();
-    for (rank, (verdict, quality, walks)) in pending.into_iter().enumerate() {
-        let verdict = if rank < p.detection.refine_top {
-            verify::refine(
-                fd.grid,
-                &outline,
-                verdict.placement,
-                p.detection.verify_tolerance,
-                sin_tol,
-                max_rot,
-                p.detection.refine_rounds,
-            )
-        } else {
-            verdict
+        let sym = verify::skeleton_support(
+            fd.centers,
+            fd.scene.index,
+            model,
+            &verdict.placement,
+            check.sin_tol,
+        );
+        let score = (1.0 - d.symmetry_weight)
+            * (d.verify_weight * verdict.score + (1.0 - d.verify_weight) * quality)
+            + d.symmetry_weight * sym;
+        let mut detection =
+            super::contour::detection(fd, model, &outline, &walks, &verdict, score, p);
+        detection.evidence = super::Evidence {
+            outline: verdict.score,
+            support: verdict.support,
+            clutter: verdict.clutter,
+            walk: quality,
+            symmetry: sym,
+            scale: verdict.placement.scale,
+            arcs: verify::arc_supports(fd.grid, &outline, &verdict.placement, &check),
         };
-        let score =
-            p.detection.verify_weight * verdict.score + (1.0 - p.detection.verify_weight) * quality;
-        let detection = super::contour::detection(fd, model, &outline, &walks, &verdict, score, p);
         out.push(Hypothesis { detection, verdict });
     }
     out
@@ -367,9 +408,33 @@ fn further_path(
         aspect: 1.0,
         theta,
     };
-    let q = pl.apply([pk.x, pk.y]);
-    let pose = [q[0], q[1], scale * pk.r];
-    // Start on the center nearest to the predicted pose, if one is close enough.
+    Some(walk(
+        fd,
+        model,
+        pi,
+        si,
+        start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p),
+        p,
+        rng,
+        observer,
+        steps,
+    ))
+}
+
+/// The start at model point `pk` (`[x, y, r]`, index `plan.k0`) of a placement: on the
+/// center point nearest to where the placement puts it, if one is within the motion gate,
+/// else at the predicted pose itself.
+fn start_near(
+    fd: &FrameData<'_>,
+    plan: PathPlan,
+    pk: [f64; 3],
+    frame: Frame,
+    pl: &Placement,
+    p: &Params,
+) -> Start {
+    let scale = frame.scale;
+    let q = pl.apply([pk[0], pk[1]]);
+    let pose = [q[0], q[1], scale * pk[2]];
     let unit = scale * plan.r_mean;
     let (sxy, sr) = (
         p.filter.motion_sigma_xy * unit,
@@ -383,13 +448,12 @@ fn further_path(
             best = Some((d2, j as u32));
         }
     });
-    let start = Start {
+    Start {
         model_index: plan.k0,
         center: best.map(|(_, j)| j),
         pose: best.map_or(pose, |(_, j)| fd.centers[j as usize].xyr()),
         frame,
-    };
-    Some(walk(fd, model, pi, si, start, p, rng, observer, steps))
+    }
 }
 
 /// Intersection over union of two boxes.

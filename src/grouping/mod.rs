@@ -8,6 +8,7 @@ pub mod contour;
 pub mod detect;
 pub mod observer;
 pub mod verify;
+pub mod vote;
 
 use image::GrayImage;
 use rand::SeedableRng;
@@ -76,6 +77,28 @@ pub struct Detection {
     pub segments: Vec<Segment>,
     /// The best particle's walk along the skeleton.
     pub skeleton: Vec<SkeletonPoint>,
+    /// What the score was made of (for inspection and evaluation; not in the messages).
+    #[serde(default)]
+    pub evidence: Evidence,
+}
+
+/// The terms of a detection's score, each in 0..1.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    /// Verification score of the placed outline (clutter-corrected oriented support).
+    pub outline: f64,
+    /// Mean oriented support of the placed outline, before the clutter correction.
+    pub support: f64,
+    /// Support expected from clutter in the placed outline's box.
+    pub clutter: f64,
+    /// The walks' mean likelihood per step (Sects. 5, 6).
+    pub walk: f64,
+    /// Share of the model's skeleton backed by center points at the placement.
+    pub symmetry: f64,
+    /// Scale of the placement (image pixels per model pixel).
+    pub scale: f64,
+    /// Mean oriented support of each eighth of the placed outline, in outline order.
+    pub arcs: [f64; 8],
 }
 
 /// Counts and timing of one frame.
@@ -157,7 +180,8 @@ impl Pipeline {
         let xyr: Vec<[f64; 3]> = cps.iter().map(|c| c.xyr()).collect();
         observer.centers(&xyr);
         let index = CenterIndex::new(&cps, width, height, p.centers.index_cell);
-        let grid = verify::SegmentGrid::new(&segs, width, height, p.centers.index_cell);
+        let grid = verify::SegmentGrid::new(&segs, width, height, p.centers.index_cell)
+            .with_strength_weights(p.detection.strength_gamma);
         let fd = detect::FrameData {
             width,
             height,

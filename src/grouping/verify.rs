@@ -100,6 +100,8 @@ pub struct SegmentGrid<'a> {
     cols: usize,
     rows: usize,
     cells: Vec<Vec<u32>>,
+    /// Weight of each segment's support: `strength^gamma` (1 for all when gamma is 0).
+    weights: Vec<f64>,
 }
 
 impl<'a> SegmentGrid<'a> {
@@ -127,11 +129,23 @@ impl<'a> SegmentGrid<'a> {
         SegmentGrid {
             segments,
             dirs: segments.iter().map(Segment::direction).collect(),
+            weights: vec![1.0; segments.len()],
             cell,
             cols,
             rows,
             cells,
         }
+    }
+
+    /// Weighs each segment's support by its edge strength to the power `gamma` (0: all
+    /// count alike): a strong boundary backs an outline more than faint texture does.
+    pub fn with_strength_weights(mut self, gamma: f64) -> Self {
+        self.weights = self
+            .segments
+            .iter()
+            .map(|s| s.strength.clamp(0.0, 1.0).powf(gamma))
+            .collect();
+        self
     }
 
     /// Calls `f` with every segment whose box cell lies within `radius` of `q` (a segment may
@@ -163,10 +177,54 @@ impl<'a> SegmentGrid<'a> {
                 return;
             }
             let dist = crate::centers::point_segment_distance(q, s);
-            best = best.max(1.0 - dist / tau);
+            best = best.max((1.0 - dist / tau) * self.weights[i]);
         });
         best
     }
+}
+
+/// How placements are checked: tolerances and the part aggregation (from `detection.*`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check {
+    /// Distance tolerance as a fraction of the placed outline's box diagonal.
+    pub tol: f64,
+    /// Sine of the largest outline/edge orientation difference.
+    pub sin_tol: f64,
+    /// The outline is cut into this many arcs of equal length (1 = one whole).
+    pub parts: usize,
+    /// Exponent of the power mean over the arcs' scores (1 = plain mean; below 1, an arc
+    /// with no support costs more than the others can make up).
+    pub power: f64,
+    /// Largest rotation of a placement (radians).
+    pub max_rot: f64,
+}
+
+impl Check {
+    /// The check the detection parameters ask for.
+    pub fn of(p: &crate::params::Params) -> Self {
+        let d = &p.detection;
+        Check {
+            tol: d.verify_tolerance,
+            sin_tol: d.orientation_tolerance_deg.to_radians().sin(),
+            parts: d.parts.max(1),
+            power: d.part_power,
+            max_rot: p.filter.max_rotation_deg.to_radians(),
+        }
+    }
+}
+
+/// Oriented support of each placed outline point.
+pub fn point_supports(
+    grid: &SegmentGrid<'_>,
+    pts: &[[f64; 2]],
+    tans: &[[f64; 2]],
+    tau: f64,
+    sin_tol: f64,
+) -> Vec<f64> {
+    pts.iter()
+        .zip(tans)
+        .map(|(&q, &t)| grid.point_support(q, t, tau, sin_tol))
+        .collect()
 }
 
 /// Mean oriented support of placed outline points.
@@ -177,15 +235,36 @@ pub fn support(
     tau: f64,
     sin_tol: f64,
 ) -> f64 {
-    if pts.is_empty() {
+    mean(&point_supports(grid, pts, tans, tau, sin_tol))
+}
+
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// The score of a placement from its points' supports and the clutter level `c`: each of
+/// `parts` arcs scores `max(0, (s_i − c) / (1 − c))` with `s_i` its mean support, and the
+/// arcs combine by the power mean of exponent `power`. With one part this is the plain
+/// clutter-corrected mean; with several, an outline backed on only some of its arcs (a
+/// mug's body without its handle on a bottle's label) scores less than one backed all round.
+pub fn part_score(supports: &[f64], c: f64, parts: usize, power: f64) -> f64 {
+    let n = supports.len();
+    if n == 0 {
         return 0.0;
     }
-    let s: f64 = pts
-        .iter()
-        .zip(tans)
-        .map(|(&q, &t)| grid.point_support(q, t, tau, sin_tol))
-        .sum();
-    s / pts.len() as f64
+    let parts = parts.clamp(1, n);
+    let norm = (1.0 - c).max(1e-6);
+    let mut acc = 0.0;
+    for k in 0..parts {
+        let (a, b) = (k * n / parts, (k + 1) * n / parts);
+        let s = mean(&supports[a..b]);
+        acc += ((s - c) / norm).max(0.0).powf(power);
+    }
+    (acc / parts as f64).powf(1.0 / power)
 }
 
 /// Support expected from clutter alone inside `bbox`: the mean support of an 8x8 grid of
@@ -250,46 +329,54 @@ pub struct Verdict {
     pub score: f64,
 }
 
-/// Scores one placement; `tol` is the tolerance as a fraction of the placed box diagonal;
-/// `clutter` is the clutter support when already known (it changes little under refinement).
+/// Scores one placement; `clutter` is the clutter support when already known (it changes
+/// little under refinement).
 pub fn verify(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
     pl: Placement,
-    tol: f64,
-    sin_tol: f64,
+    check: &Check,
     clutter: Option<f64>,
 ) -> Verdict {
     let (pts, tans) = outline.place(&pl);
     let b = bbox_of(&pts);
-    let tau = (tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-    let s = support(grid, &pts, &tans, tau, sin_tol);
-    let c = clutter.unwrap_or_else(|| clutter_support(grid, b, tau, sin_tol));
+    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
+    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
+    let c = clutter.unwrap_or_else(|| clutter_support(grid, b, tau, check.sin_tol));
     Verdict {
         placement: pl,
-        support: s,
+        support: mean(&sup),
         clutter: c,
-        score: ((s - c) / (1.0 - c).max(1e-6)).max(0.0),
+        score: part_score(&sup, c, check.parts, check.power),
     }
 }
 
-/// The support of a placement alone (no clutter term): a cheap first ranking of seeds.
-pub fn quick(
+/// Mean oriented support of each eighth of a placed outline, in outline order.
+pub fn arc_supports(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
-    pl: Placement,
-    tol: f64,
-    sin_tol: f64,
-) -> Verdict {
+    pl: &Placement,
+    check: &Check,
+) -> [f64; 8] {
+    let (pts, tans) = outline.place(pl);
+    let b = bbox_of(&pts);
+    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
+    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
+    let n = sup.len();
+    std::array::from_fn(|k| mean(&sup[k * n / 8..(k + 1) * n / 8]))
+}
+
+/// The support of a placement alone (no clutter term): a cheap first ranking of seeds.
+pub fn quick(grid: &SegmentGrid<'_>, outline: &Outline, pl: Placement, check: &Check) -> Verdict {
     let (pts, tans) = outline.place(&pl);
     let b = bbox_of(&pts);
-    let tau = (tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-    let s = support(grid, &pts, &tans, tau, sin_tol);
+    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
+    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
     Verdict {
         placement: pl,
-        support: s,
+        support: mean(&sup),
         clutter: 0.0,
-        score: s,
+        score: part_score(&sup, 0.0, check.parts, check.power),
     }
 }
 
@@ -299,12 +386,11 @@ pub fn refine(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
     start: Placement,
-    tol: f64,
-    sin_tol: f64,
-    max_rot: f64,
+    check: &Check,
     rounds: usize,
 ) -> Verdict {
-    let mut best = verify(grid, outline, start, tol, sin_tol, None);
+    let max_rot = check.max_rot;
+    let mut best = verify(grid, outline, start, check, None);
     let clutter = Some(best.clutter);
     let (pts, _) = outline.place(&start);
     let b = bbox_of(&pts);
@@ -330,7 +416,7 @@ pub fn refine(
                         3 => pl.aspect = (pl.aspect * d.exp()).clamp(0.7, 1.4),
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
-                    let v = verify(grid, outline, pl, tol, sin_tol, clutter);
+                    let v = verify(grid, outline, pl, check, clutter);
                     if v.score > best.score + 1e-9 {
                         best = v;
                         improved = true;
@@ -341,5 +427,118 @@ pub fn refine(
         step.iter_mut().for_each(|s| *s /= 2.0);
     }
     // The final score takes the clutter of the final box.
-    verify(grid, outline, best.placement, tol, sin_tol, None)
+    verify(grid, outline, best.placement, check, None)
+}
+
+/// Symmetry support of a placement (beyond the paper, in its spirit): how much of the
+/// model's skeleton is backed by center points (Sect. 4). Each placed path point `k`, with
+/// disk radius `ρ = s R_k` and skeleton direction `φ_k`, takes the best center point within
+/// `ρ/2` whose radius is within `ρ/2` and whose axis is within the orientation tolerance:
+/// `(1 − d/(ρ/2)) (1 − |r − ρ|/(ρ/2))`. The mean over all points of all paths is in 0..1.
+/// Clutter seldom has pairs of segments facing each other at the right distance all along
+/// a skeleton; a shape that shares only its outline with the model (a rectangle under a
+/// mug's handle) leaves the other path's points unbacked.
+pub fn skeleton_support(
+    centers: &[crate::centers::CenterPoint],
+    index: &crate::centers::CenterIndex,
+    model: &ShapeModel,
+    pl: &Placement,
+    sin_tol: f64,
+) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for path in &model.paths {
+        let pts = &path.points;
+        let n = pts.len();
+        for k in 0..n {
+            let (a, b) = (pts[k.saturating_sub(1)], pts[(k + 1).min(n - 1)]);
+            let t = pl.apply_vec([b.x - a.x, b.y - a.y]);
+            let tl = t[0].hypot(t[1]).max(1e-12);
+            let t = [t[0] / tl, t[1] / tl];
+            let q = pl.apply([pts[k].x, pts[k].y]);
+            let rho = pl.scale * pts[k].r;
+            let half = (0.5 * rho).max(1.0);
+            let mut best: f64 = 0.0;
+            index.near_r(q[0], q[1], half, rho - half, rho + half, |j| {
+                let c = &centers[j];
+                if (c.axis[0] * t[1] - c.axis[1] * t[0]).abs() > sin_tol {
+                    return;
+                }
+                let d = (c.pos[0] - q[0]).hypot(c.pos[1] - q[1]);
+                let v = (1.0 - d / half).max(0.0) * (1.0 - (c.r - rho).abs() / half).max(0.0);
+                best = best.max(v);
+            });
+            sum += best;
+            count += 1;
+        }
+    }
+    if count == 0 { 0.0 } else { sum / count as f64 }
+}
+
+/// The model's outline polygon placed in the image, as segments (edges of 3 px or more):
+/// an ideal front end's output, for tests.
+#[cfg(test)]
+pub(crate) fn placed_outline_segments(m: &ShapeModel, pl: &Placement) -> Vec<Segment> {
+    let o = &m.outline;
+    (0..o.len())
+        .map(|i| Segment::new(pl.apply(o[i]), pl.apply(o[(i + 1) % o.len()])))
+        .filter(|s| s.length() >= 3.0)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_part_is_the_clutter_corrected_mean() {
+        let s = [1.0, 0.5, 0.0, 0.5];
+        // mean 0.5, clutter 0.2: (0.5 - 0.2) / 0.8
+        assert!((part_score(&s, 0.2, 1, 1.0) - 0.375).abs() < 1e-12);
+        assert!((part_score(&s, 0.2, 1, 0.5) - 0.375).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_unbacked_arc_costs_more_under_a_low_power() {
+        // Two arcs: fully backed, and not at all; versus both half backed (same mean).
+        let lopsided = [1.0, 1.0, 0.0, 0.0];
+        let even = [0.5, 0.5, 0.5, 0.5];
+        assert!(
+            (part_score(&lopsided, 0.0, 2, 1.0) - part_score(&even, 0.0, 2, 1.0)).abs() < 1e-12
+        );
+        let (l, e) = (
+            part_score(&lopsided, 0.0, 2, 0.5),
+            part_score(&even, 0.0, 2, 0.5),
+        );
+        assert!((l - 0.25).abs() < 1e-12, "{l}"); // ((1 + 0) / 2)^2
+        assert!((e - 0.5).abs() < 1e-12, "{e}");
+    }
+
+    #[test]
+    fn a_placed_skeleton_on_its_own_centers_is_backed_and_elsewhere_not() {
+        use crate::centers::{self, CenterIndex, RadiusRange};
+        let p = crate::params::Params::default();
+        let m = crate::model::build_builtin("bottle", &p.model).unwrap();
+        let pl = Placement {
+            t: [60.0, 30.0],
+            scale: 0.7,
+            aspect: 1.0,
+            theta: 0.0,
+        };
+        let segs = placed_outline_segments(&m, &pl);
+        let range = RadiusRange {
+            min: 2.0,
+            max: 200.0,
+        };
+        let cps = centers::generate(&segs, &p.centers, range);
+        let index = CenterIndex::new(&cps, 400, 300, p.centers.index_cell);
+        let sin_tol = 30f64.to_radians().sin();
+        let on = skeleton_support(&cps, &index, &m, &pl, sin_tol);
+        let shifted = Placement {
+            t: [pl.t[0] + 0.5 * pl.scale * m.width, pl.t[1]],
+            ..pl
+        };
+        let off = skeleton_support(&cps, &index, &m, &shifted, sin_tol);
+        assert!(on > 0.5, "on {on}");
+        assert!(off < 0.5 * on, "off {off}, on {on}");
+    }
 }

@@ -97,6 +97,7 @@ impl From<&ContourDetection> for Detection {
             bbox: d.bbox,
             segments: d.segments.iter().map(Segment::from).collect(),
             skeleton: d.skeleton.iter().map(|p| [p.x, p.y, p.r]).collect(),
+            evidence: Default::default(),
         }
     }
 }
@@ -139,6 +140,7 @@ mod tests {
                     strength: 0.5,
                 }],
                 skeleton: vec![[10.0, 11.0, 3.0], [12.0, 13.0, 2.5]],
+                evidence: Default::default(),
             }],
             stats: FrameStats {
                 elapsed_ms: 4.5,

@@ -206,6 +206,7 @@ mod tests {
                 bbox: [10.0, 20.0, 50.0, 80.0],
                 segments: vec![Segment::new([10.0, 20.0], [10.0, 80.0])],
                 skeleton: vec![[30.0, 25.0, 5.0], [30.0, 75.0, 6.0]],
+                evidence: Default::default(),
             }],
             stats: FrameStats::default(),
         };

@@ -93,6 +93,7 @@ fn one_frame(obs: &mut RerunObserver, steps: usize) {
         bbox: [0.0, 0.0, 2.0, 5.0],
         segments: segs[..2].to_vec(),
         skeleton: vec![[1.0, 1.0, 2.0], [1.0, 3.0, 2.0], [1.0, 5.0, 2.0]],
+        evidence: Default::default(),
     }]);
 }
 
