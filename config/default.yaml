@@ -73,20 +73,24 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   scale_max: 1.0            # largest object height searched, fraction of image height
   max_detections: 10        # kept per image and model, best first
   nms_iou: 0.5              # weaker of two overlapping detections (IoU above this) dropped
+  nms_containment: 0.8      # ... and one lying within (or around) a better one by this share of its area
   min_score: 0.0            # detections below this score are not reported
   starts: 24                # starts (seed hypotheses) per model and image
   verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal
   orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)
-  verify_weight: 0.7        # final score = this * verification + (1 - this) * walk likelihood
+  verify_weight: 1.0        # final score = (this * verification + (1 - this) * walk likelihood) x symmetry term
   outline_points: 200       # the model outline is resampled to this many points for verification
   parts: 1                  # verification: outline cut into this many equal arcs, each scored alone
   part_power: 1.0           # verification: power mean of the arcs' scores (1 = mean; < 1 wants all arcs)
   strength_gamma: 0.5       # verification: a segment backs the outline by its edge strength^this
-  symmetry_weight: 0.0       # final score: weight of the skeleton's symmetry support (center points)
+  symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points)
   vote_seeds: 24            # seeds also from this many peaks of center-point votes (Hough; 0 = none)
   vote_cell: 0.08           # vote bins: position cell, fraction of the placed model's height
   vote_scale_step: 1.2      # vote bins: ratio between neighbouring scale bins
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
   refine_top: 6             # only this many best hypotheses per model and image are refined
   walk_top: 10              # the particle filter walks from this many best verified placements
+  aspects: [1.0]            # every seed is also tried at these aspects (width x a, height / a)
+  elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting alone
+  elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
   bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

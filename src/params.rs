@@ -298,6 +298,9 @@ pub struct DetectionParams {
     pub max_detections: usize,
     /// Two detections of one model overlapping by more than this IoU: the weaker is dropped.
     pub nms_iou: f64,
+    /// A detection lying within a better one (or around it) by more than this share of the
+    /// smaller box's area is dropped too (1 = IoU only).
+    pub nms_containment: f64,
     /// Detections scoring below this are not reported.
     pub min_score: f64,
     /// Starts (seed hypotheses) per model and image.
@@ -320,8 +323,8 @@ pub struct DetectionParams {
     /// Verification: each segment backs the outline in proportion to its edge strength to
     /// this power (0 = every segment alike).
     pub strength_gamma: f64,
-    /// Weight of the symmetry support (how much of the placed skeleton center points back)
-    /// in the final score, against the verification-and-walk score.
+    /// The final score is the verification-and-walk score times `1 − w + w·symmetry`,
+    /// `symmetry` being how much of the placed skeleton center points back (0 = ignored).
     pub symmetry_weight: f64,
     /// Seeds also taken from the strongest placements the center points vote for
     /// (generalised Hough transform over the skeleton paths; 0 = none).
@@ -337,6 +340,15 @@ pub struct DetectionParams {
     /// The particle filter walks from this many best verified placements per model and
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
+    /// Every seed placement is also tried at these aspects (`Placement::aspect`, width
+    /// scaled by `a`, height by `1/a`); 1 = the model's own proportions.
+    pub aspects: Vec<f64>,
+    /// Elastic verification of the walked hypotheses: the outline is cut into this many
+    /// arcs, each free to shift on its own (`verify::elastic_score`).
+    pub elastic_arcs: usize,
+    /// Elastic verification: largest shift of an arc, fraction of the outline's box
+    /// diagonal (0 = rigid verification only).
+    pub elastic_reach: f64,
     /// The box is that of the grouped contour (`true`) or of the placed (refined) model
     /// outline (`false`, the default: a partial contour undershoots the object's box).
     pub bbox_from_contour: bool,
@@ -349,22 +361,26 @@ impl Default for DetectionParams {
             scale_max: 1.0,
             max_detections: 10,
             nms_iou: 0.5,
+            nms_containment: 0.8,
             min_score: 0.0,
             starts: 24,
             verify_tolerance: 0.03,
             orientation_tolerance_deg: 30.0,
-            verify_weight: 0.7,
+            verify_weight: 1.0,
             outline_points: 200,
             parts: 1,
             part_power: 1.0,
             strength_gamma: 0.5,
-            symmetry_weight: 0.0,
+            symmetry_weight: 0.65,
             vote_seeds: 24,
             vote_cell: 0.08,
             vote_scale_step: 1.2,
             refine_rounds: 3,
             refine_top: 6,
             walk_top: 10,
+            aspects: vec![1.0],
+            elastic_arcs: 8,
+            elastic_reach: 0.06,
             bbox_from_contour: false,
         }
     }
@@ -564,8 +580,19 @@ impl Params {
         );
         c.at_least("detection.max_detections", d.max_detections, 1);
         c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
+        c.within("detection.nms_containment", d.nms_containment, 0.0, 1.0);
         c.at_least("detection.starts", d.starts, 1);
         c.at_least("detection.walk_top", d.walk_top, 1);
+        c.holds(
+            "detection.aspects",
+            !d.aspects.is_empty(),
+            "must list at least one aspect (1.0 = the model's own proportions)",
+        );
+        for &a in &d.aspects {
+            c.positive("detection.aspects", a);
+        }
+        c.at_least("detection.elastic_arcs", d.elastic_arcs, 1);
+        c.non_negative("detection.elastic_reach", d.elastic_reach);
         c.positive("detection.verify_tolerance", d.verify_tolerance);
         c.within(
             "detection.orientation_tolerance_deg",

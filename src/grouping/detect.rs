@@ -280,10 +280,24 @@ pub fn hypotheses(
     let max_rot = check.max_rot;
     let coarse = Outline::of(model, (d.outline_points / 4).max(8));
     let v = |pl| verify::verify(fd.grid, &outline, pl, &check, None);
-    let mut placed: Vec<(Seed, Verdict)> = seeds(fd, model, &coarse, p)
-        .into_iter()
-        .map(|s| (s, v(s.verdict.placement)))
-        .collect();
+    // Every seed at each aspect of `detection.aspects`, pivoting about its start point:
+    // the local search alone seldom climbs from a similarity to a much wider instance.
+    let pivot = {
+        let plan = PathPlan::of(&model.paths[0]);
+        let pk = model.paths[0].points[plan.k0];
+        [pk.x, pk.y]
+    };
+    let mut placed: Vec<(Seed, Verdict)> = Vec::new();
+    for s in seeds(fd, model, &coarse, p) {
+        let base = s.verdict.placement;
+        for &a in &d.aspects {
+            let mut pl = base;
+            pl.aspect = base.aspect * a;
+            let (q, r) = (base.apply(pivot), pl.apply_vec(pivot));
+            pl.t = [q[0] - r[0], q[1] - r[1]];
+            placed.push((s, v(pl)));
+        }
+    }
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
     // Refine the best few placements only (the local search is costly).
     for (_, verdict) in placed.iter_mut().take(d.refine_top) {
@@ -355,13 +369,28 @@ pub fn hypotheses(
             &verdict.placement,
             check.sin_tol,
         );
-        let score = (1.0 - d.symmetry_weight)
-            * (d.verify_weight * verdict.score + (1.0 - d.verify_weight) * quality)
-            + d.symmetry_weight * sym;
+        let elastic = if d.elastic_reach > 0.0 {
+            verify::elastic_score(
+                fd.grid,
+                &outline,
+                &verdict.placement,
+                &check,
+                verdict.clutter,
+                d.elastic_arcs,
+                d.elastic_reach,
+            )
+        } else {
+            verdict.score
+        };
+        // Outline evidence times symmetry evidence: an outline backed by edges that do not
+        // also face each other across the skeleton (Sect. 4) is most likely clutter.
+        let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
+            * (1.0 - d.symmetry_weight + d.symmetry_weight * sym);
         let mut detection =
             super::contour::detection(fd, model, &outline, &walks, &verdict, score, p);
         detection.evidence = super::Evidence {
             outline: verdict.score,
+            elastic,
             support: verdict.support,
             clutter: verdict.clutter,
             walk: quality,
@@ -458,16 +487,32 @@ fn start_near(
 
 /// Intersection over union of two boxes.
 pub fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    overlap(a, b).0
+}
+
+/// Intersection of two boxes over their union, and over the smaller box's area.
+pub fn overlap(a: &[f64; 4], b: &[f64; 4]) -> (f64, f64) {
     let w = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);
     let h = (a[3].min(b[3]) - a[1].max(b[1])).max(0.0);
     let inter = w * h;
     let area = |r: &[f64; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
     let union = area(a) + area(b) - inter;
-    if union > 0.0 { inter / union } else { 0.0 }
+    let smaller = area(a).min(area(b));
+    (
+        if union > 0.0 { inter / union } else { 0.0 },
+        if smaller > 0.0 { inter / smaller } else { 0.0 },
+    )
 }
 
-/// Greedy non-maximum suppression: best first, drop any overlapping a kept one by more than
-/// `nms_iou`, keep at most `max_detections` scoring at least `min_score`.
+/// Whether a box is suppressed by a better one: IoU above `nms_iou`, or one box lying
+/// within the other by more than `nms_containment` of its area (a placement on part of
+/// the object, or one around it, is the same detection).
+pub fn suppresses(better: &[f64; 4], other: &[f64; 4], d: &crate::params::DetectionParams) -> bool {
+    let (iou, contained) = overlap(better, other);
+    iou > d.nms_iou || contained > d.nms_containment
+}
+
+/// Greedy non-maximum suppression: best first, drop any a kept one `suppresses`, keep at most `max_detections` scoring at least `min_score`.
 pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
     hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut kept: Vec<Detection> = Vec::new();
@@ -480,10 +525,43 @@ pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
         }
         if kept
             .iter()
-            .all(|k| k.model != h.model || iou(&k.bbox, &h.bbox) <= p.detection.nms_iou)
+            .all(|k| k.model != h.model || !suppresses(&k.bbox, &h.bbox, &p.detection))
         {
             kept.push(h);
         }
     }
     kept
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overlap_of_known_boxes() {
+        let (iou, within) = overlap(&[0.0, 0.0, 10.0, 10.0], &[5.0, 0.0, 15.0, 10.0]);
+        assert!((iou - 50.0 / 150.0).abs() < 1e-12);
+        assert!((within - 0.5).abs() < 1e-12);
+        // A small box inside a big one: low IoU, fully contained.
+        let (iou, within) = overlap(&[0.0, 0.0, 10.0, 10.0], &[2.0, 2.0, 6.0, 6.0]);
+        assert!((iou - 0.16).abs() < 1e-12);
+        assert!((within - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_box_within_a_better_one_is_suppressed_unless_containment_is_off() {
+        let mut d = Params::default().detection;
+        d.nms_iou = 0.5;
+        d.nms_containment = 0.8;
+        let (big, small, apart) = (
+            [0.0, 0.0, 10.0, 10.0],
+            [2.0, 2.0, 6.0, 6.0],
+            [20.0, 0.0, 30.0, 10.0],
+        );
+        assert!(suppresses(&big, &small, &d));
+        assert!(suppresses(&small, &big, &d));
+        assert!(!suppresses(&big, &apart, &d));
+        d.nms_containment = 1.0;
+        assert!(!suppresses(&big, &small, &d));
+    }
 }

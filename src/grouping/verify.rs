@@ -351,6 +351,55 @@ pub fn verify(
     }
 }
 
+/// Elastic verification (beyond the paper): the placed outline is cut into `arcs` arcs of
+/// equal length, and each arc may shift on its own by up to `reach` (fraction of the box
+/// diagonal; a 5x5 grid of offsets) to where the edges back it best. A hand-drawn model
+/// never fits an instance exactly (a giraffe's neck, a mug's handle); rigid verification
+/// then under-scores the true object, while clutter gains little from the freedom since
+/// it backs no arc well anywhere. Returns the clutter-corrected mean of the arcs' best
+/// supports (`reach` 0 is the rigid score with `parts = arcs`, power 1).
+pub fn elastic_score(
+    grid: &SegmentGrid<'_>,
+    outline: &Outline,
+    pl: &Placement,
+    check: &Check,
+    clutter: f64,
+    arcs: usize,
+    reach: f64,
+) -> f64 {
+    let (pts, tans) = outline.place(pl);
+    let n = pts.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let b = bbox_of(&pts);
+    let diag = (b[2] - b[0]).hypot(b[3] - b[1]);
+    let tau = (check.tol * diag).max(1.5);
+    let arcs = arcs.clamp(1, n);
+    let step = reach * diag / 2.0;
+    let norm = (1.0 - clutter).max(1e-6);
+    let mut acc = 0.0;
+    for k in 0..arcs {
+        let (a, z) = (k * n / arcs, (k + 1) * n / arcs);
+        let mut best: f64 = 0.0;
+        for oy in -2..=2 {
+            for ox in -2..=2 {
+                let off = [ox as f64 * step, oy as f64 * step];
+                let s: f64 = (a..z)
+                    .map(|i| {
+                        let q = [pts[i][0] + off[0], pts[i][1] + off[1]];
+                        grid.point_support(q, tans[i], tau, check.sin_tol)
+                    })
+                    .sum::<f64>()
+                    / (z - a).max(1) as f64;
+                best = best.max(s);
+            }
+        }
+        acc += ((best - clutter) / norm).max(0.0);
+    }
+    acc / arcs as f64
+}
+
 /// Mean oriented support of each eighth of a placed outline, in outline order.
 pub fn arc_supports(
     grid: &SegmentGrid<'_>,
@@ -540,5 +589,53 @@ mod tests {
         let off = skeleton_support(&cps, &index, &m, &shifted, sin_tol);
         assert!(on > 0.5, "on {on}");
         assert!(off < 0.5 * on, "off {off}, on {on}");
+    }
+
+    #[test]
+    fn an_arc_shifted_off_the_outline_is_recovered_by_the_elastic_score_only() {
+        let p = crate::params::Params::default();
+        let m = crate::model::build_builtin("bottle", &p.model).unwrap();
+        let pl = Placement {
+            t: [60.0, 30.0],
+            scale: 0.7,
+            aspect: 1.0,
+            theta: 0.0,
+        };
+        let truth = placed_outline_segments(&m, &pl);
+        // The instance differs from the model: the right half of its outline sits 8 px
+        // further right (about 5% of the box diagonal).
+        let cx = pl.t[0] + 0.5 * pl.scale * m.width;
+        let bent: Vec<Segment> = truth
+            .iter()
+            .map(|s| {
+                if (s.a[0] + s.b[0]) / 2.0 > cx {
+                    Segment::new([s.a[0] + 8.0, s.a[1]], [s.b[0] + 8.0, s.b[1]])
+                } else {
+                    *s
+                }
+            })
+            .collect();
+        let outline = Outline::of(&m, 200);
+        let check = Check {
+            parts: 1,
+            power: 1.0,
+            ..Check::of(&p)
+        };
+        let score = |segs: &[Segment], reach: f64| {
+            let grid = SegmentGrid::new(segs, 400, 300, 16.0);
+            let rigid = verify(&grid, &outline, pl, &check, Some(0.0)).score;
+            (
+                rigid,
+                elastic_score(&grid, &outline, &pl, &check, 0.0, 8, reach),
+            )
+        };
+        let (rigid_true, elastic_true) = score(&truth, 0.06);
+        let (rigid_bent, elastic_bent) = score(&bent, 0.06);
+        assert!(rigid_true > 0.9 && elastic_true >= rigid_true - 1e-9);
+        assert!(rigid_bent < 0.8 * rigid_true, "rigid {rigid_bent}");
+        assert!(elastic_bent > 0.85, "elastic {elastic_bent}");
+        // Without reach the elastic score is the rigid score over eight arcs.
+        let (rigid0, elastic0) = score(&bent, 0.0);
+        assert!((rigid0 - elastic0).abs() < 0.02, "{rigid0} vs {elastic0}");
     }
 }
