@@ -1,6 +1,7 @@
 //! Benchmarks of the engine: center-point generation against the number of segments (50 to
-//! 2000, printing how many centers each size yields), one filter run, and the whole pipeline
-//! on a synthetic scene.
+//! 2000, printing how many centers each size yields), and the whole pipeline on synthetic
+//! scenes from a clean one to one with about 2000 segments of clutter (printing segments,
+//! center points and filter steps of each).
 
 use std::hint::black_box;
 
@@ -53,14 +54,20 @@ fn bench_pipeline(c: &mut Criterion) {
     let params = Params::default();
     let mut g = c.benchmark_group("pipeline");
     g.sample_size(10);
-    for (shape, clutter) in [("bottle", 25usize), ("swan", 80)] {
+    for (shape, clutter) in [
+        ("bottle", 25usize),
+        ("swan", 80),
+        ("bottle", 200),
+        ("bottle", 600),
+        ("bottle", 2000),
+    ] {
         let spec = SceneSpec {
-            width: 400,
-            height: 300,
+            width: 640,
+            height: 480,
             objects: vec![Placement {
                 shape: shape.into(),
-                center: [200.0, 150.0],
-                height: 160.0,
+                center: [320.0, 240.0],
+                height: 240.0,
                 rotation: 0.0,
             }],
             clutter_lines: clutter,

@@ -290,6 +290,8 @@ pub struct CenterIndex {
     bins: usize,
     /// Center indices sorted by cell; `starts[k]..starts[k + 1]` are those of cell `k`.
     order: Vec<u32>,
+    /// `[x, y, r]` of the centers in `order`'s order: scans read memory in sequence.
+    xyr: Vec<[f64; 3]>,
     starts: Vec<u32>,
 }
 
@@ -326,12 +328,14 @@ impl CenterIndex {
             order[fill[k] as usize] = i as u32;
             fill[k] += 1;
         }
+        let xyr = order.iter().map(|&i| centers[i as usize].xyr()).collect();
         CenterIndex {
             cell,
             cols,
             rows,
             bins,
             order,
+            xyr,
             starts: counts,
         }
     }
@@ -345,6 +349,19 @@ impl CenterIndex {
     /// Like [`CenterIndex::near`], visiting only radius bins that overlap `[r0, r1]` (some
     /// centers just outside the range may come too).
     pub fn near_r(&self, x: f64, y: f64, radius: f64, r0: f64, r1: f64, mut f: impl FnMut(usize)) {
+        self.near_r_xyr(x, y, radius, r0, r1, |i, _| f(i));
+    }
+
+    /// Like [`CenterIndex::near_r`], passing each center's `[x, y, r]` along with its index.
+    pub fn near_r_xyr(
+        &self,
+        x: f64,
+        y: f64,
+        radius: f64,
+        r0: f64,
+        r1: f64,
+        mut f: impl FnMut(usize, [f64; 3]),
+    ) {
         if x + radius < 0.0 || y + radius < 0.0 || r1 < r0 {
             return;
         }
@@ -352,13 +369,20 @@ impl CenterIndex {
         let hi =
             |v: f64, n: usize| (((v + radius) / self.cell).floor().max(0.0) as usize).min(n - 1);
         let (b0, b1) = (rbin(r0, self.bins), rbin(r1.min(1e12), self.bins));
+        let (x0, x1) = (lo(x), hi(x, self.cols));
+        if x0 > x1 {
+            return;
+        }
         for b in b0..=b1 {
             for cy in lo(y)..=hi(y, self.rows) {
-                for cx in lo(x)..=hi(x, self.cols) {
-                    let k = (b * self.rows + cy) * self.cols + cx;
-                    for &i in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
-                        f(i as usize);
-                    }
+                // The cells of one row are contiguous in `order`.
+                let k0 = (b * self.rows + cy) * self.cols;
+                let (a, z) = (
+                    self.starts[k0 + x0] as usize,
+                    self.starts[k0 + x1 + 1] as usize,
+                );
+                for (&i, &c) in self.order[a..z].iter().zip(&self.xyr[a..z]) {
+                    f(i as usize, c);
                 }
             }
         }
@@ -479,5 +503,28 @@ mod tests {
         for t in &truth {
             assert!(found.contains(t));
         }
+    }
+
+    #[test]
+    fn a_query_beyond_the_image_visits_nothing() {
+        let cps = generate(
+            &[
+                Segment::new([10.0, 10.0], [10.0, 60.0]),
+                Segment::new([40.0, 10.0], [40.0, 60.0]),
+            ],
+            &params(),
+            RadiusRange {
+                min: 1.0,
+                max: 100.0,
+            },
+        );
+        assert!(!cps.is_empty());
+        let index = CenterIndex::new(&cps, 100, 80, 16.0);
+        let mut seen = 0;
+        index.near_r_xyr(400.0, 40.0, 20.0, 0.0, 1e9, |_, _| seen += 1);
+        index.near_r_xyr(40.0, 400.0, 20.0, 0.0, 1e9, |_, _| seen += 1);
+        assert_eq!(seen, 0);
+        index.near_r_xyr(25.0, 35.0, 20.0, 0.0, 1e9, |_, _| seen += 1);
+        assert_eq!(seen, cps.len());
     }
 }

@@ -24,7 +24,7 @@ pub mod proposal;
 pub mod resample;
 pub mod tree;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use rand::Rng;
 
@@ -172,15 +172,16 @@ pub fn run(
     let gate = motion::gate(f.alpha);
     let order = visiting_order(pts.len(), k0);
     let mut cands: Vec<Candidate> = Vec::new();
+    let mut gated: Vec<(f64, u32, f64)> = Vec::new();
     // C(c1, c2) depends on the two centers only: computed once per pair and run.
-    let mut memo: HashMap<(u32, u32), f64> = HashMap::new();
+    let mut memo: HashMap<(u32, u32), f64> = HashMap::default();
     for (t, &(m, pm)) in order.iter().enumerate() {
         let mut n_cands = 0;
         // Particles on one leaf have one state (copies made by resampling): they share
         // their candidates, and copies that draw the same next center share the new leaf,
         // so the work per step follows the number of distinct hypotheses, not N.
-        let mut cache: HashMap<u32, Step> = HashMap::new();
-        let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::new();
+        let mut cache: HashMap<u32, Step> = HashMap::default();
+        let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::default();
         for part in particles.iter_mut() {
             let leaf = part.node;
             let st = cache.entry(leaf).or_insert_with(|| {
@@ -192,6 +193,7 @@ pub fn run(
                     p,
                     gate,
                     &mut cands,
+                    &mut gated,
                     &mut memo,
                 );
                 let mass: f64 = cands.iter().map(Candidate::mass).sum();
@@ -317,6 +319,7 @@ fn candidates(
     p: RunParams<'_>,
     gate: f64,
     cands: &mut Vec<Candidate>,
+    gated: &mut Vec<(f64, u32, f64)>,
     memo: &mut HashMap<(u32, u32), f64>,
 ) -> ([f64; 3], f64, f64) {
     let f = p.filter;
@@ -333,20 +336,34 @@ fn candidates(
     let reach = gate.sqrt() * sxy;
     let r_reach = gate.sqrt() * sr;
     let (r0, r1) = (mean[2] - r_reach, mean[2] + r_reach);
-    scene.index.near_r(mean[0], mean[1], reach, r0, r1, |j| {
-        let c = &scene.centers[j];
-        let d2 = motion::mahalanobis2(c.xyr(), mean, sxy, sr);
-        if d2 < gate {
-            cands.push(Candidate {
-                center: Some(j as u32),
-                xyr: c.xyr(),
-                likelihood: gauss(c.r - mean[2], f.sigma3 * unit),
-                motion: motion::density(d2),
-            });
-        }
-    });
-    // Smoothness is the costly term: evaluate it for the 2K best by motion and M only.
-    proposal::keep_best(cands, 2 * f.k);
+    // Every center in the gate, by log of motion density times M (eq. 15); the two
+    // exponentials are taken only for the 2K best, which alone get the costly smoothness.
+    let s3 = f.sigma3 * unit;
+    let inv_2s3 = 1.0 / (2.0 * s3 * s3);
+    gated.clear();
+    scene
+        .index
+        .near_r_xyr(mean[0], mean[1], reach, r0, r1, |j, xyr| {
+            let d2 = motion::mahalanobis2(xyr, mean, sxy, sr);
+            if d2 < gate {
+                let dr = xyr[2] - mean[2];
+                gated.push((-0.5 * d2 - dr * dr * inv_2s3, j as u32, d2));
+            }
+        });
+    let keep = 2 * f.k;
+    if gated.len() > keep {
+        gated.select_nth_unstable_by(keep - 1, |a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        gated.truncate(keep);
+    }
+    for &(_, j, d2) in gated.iter() {
+        let c = &scene.centers[j as usize];
+        cands.push(Candidate {
+            center: Some(j),
+            xyr: c.xyr(),
+            likelihood: gauss(c.r - mean[2], s3),
+            motion: motion::density(d2),
+        });
+    }
     if let Some(last) = prev_last {
         let c1 = &scene.centers[last as usize];
         for c in cands.iter_mut() {

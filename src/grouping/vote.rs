@@ -11,7 +11,7 @@
 //! that whole stretches of the skeleton agree on: seeds for the particle filter that do not
 //! depend on a single symmetric pair being present at the start point.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::verify::Placement;
 use crate::centers::CenterPoint;
@@ -83,7 +83,7 @@ pub fn placements(
     let l0 = range[0].max(1e-9).ln();
     // Position bins are `vote_cell` of the placed model's height at the bin's scale.
     let cell_at = |sb: i64| d.vote_cell * model.height * (l0 + (sb as f64 + 0.5) * lstep).exp();
-    let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::new();
+    let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
     for c in centers {
         let axis = c.axis[1].atan2(c.axis[0]);
         for rd in &reads {
