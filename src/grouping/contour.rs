@@ -5,12 +5,13 @@
 //! bottle's base, a swan's beak) are never source segments; and a walk may step on a
 //! distractor between the sides. A walk segment is kept when it lies along the placed outline
 //! (within twice the verification tolerance, orientation matching); a segment the walk did not
-//! visit joins when it lies along the outline within the tolerance. The contour is ordered
+//! visit joins when it lies along the outline within the tolerance. The outline is taken as
+//! the elastic verification bent it (each arc at its best shift). The contour is ordered
 //! along the outline.
 
 use super::Detection;
 use super::detect::FrameData;
-use super::verify::{Outline, Verdict, bbox_of};
+use super::verify::{ElasticFit, Outline, Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
 use crate::params::Params;
@@ -59,10 +60,13 @@ pub fn detection(
     outline: &Outline,
     walks: &[(usize, Walk)],
     verdict: &Verdict,
+    fit: &ElasticFit,
     score: f64,
     p: &Params,
 ) -> Detection {
     let (pts, tans) = outline.place(&verdict.placement);
+    // The outline as the elastic fit bends it: each arc where the edges back it best.
+    let pts = fit.deform(&pts);
     let ob = bbox_of(&pts);
     let tau = (p.detection.verify_tolerance * (ob[2] - ob[0]).hypot(ob[3] - ob[1])).max(1.5);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();

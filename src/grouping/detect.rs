@@ -369,8 +369,8 @@ pub fn hypotheses(
             &verdict.placement,
             check.sin_tol,
         );
-        let elastic = if d.elastic_reach > 0.0 {
-            verify::elastic_score(
+        let fit = if d.elastic_reach > 0.0 {
+            verify::elastic_fit(
                 fd.grid,
                 &outline,
                 &verdict.placement,
@@ -380,14 +380,18 @@ pub fn hypotheses(
                 d.elastic_reach,
             )
         } else {
-            verdict.score
+            verify::ElasticFit {
+                score: verdict.score,
+                shifts: Vec::new(),
+            }
         };
+        let elastic = fit.score;
         // Outline evidence times symmetry evidence: an outline backed by edges that do not
         // also face each other across the skeleton (Sect. 4) is most likely clutter.
         let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
             * (1.0 - d.symmetry_weight + d.symmetry_weight * sym);
         let mut detection =
-            super::contour::detection(fd, model, &outline, &walks, &verdict, score, p);
+            super::contour::detection(fd, model, &outline, &walks, &verdict, &fit, score, p);
         detection.evidence = super::Evidence {
             outline: verdict.score,
             elastic,

@@ -367,10 +367,47 @@ pub fn elastic_score(
     arcs: usize,
     reach: f64,
 ) -> f64 {
+    elastic_fit(grid, outline, pl, check, clutter, arcs, reach).score
+}
+
+/// The elastic fit of a placement: its score ([`elastic_score`]) and each arc's best shift.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ElasticFit {
+    pub score: f64,
+    /// Image shift of each of the equal arcs, in outline order.
+    pub shifts: Vec<[f64; 2]>,
+}
+
+impl ElasticFit {
+    /// The placed outline points with each arc moved by its shift (unchanged if no shifts).
+    pub fn deform(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let (n, arcs) = (pts.len(), self.shifts.len());
+        if arcs == 0 {
+            return pts.to_vec();
+        }
+        (0..n)
+            .map(|i| {
+                let sh = self.shifts[(i * arcs / n.max(1)).min(arcs - 1)];
+                [pts[i][0] + sh[0], pts[i][1] + sh[1]]
+            })
+            .collect()
+    }
+}
+
+/// [`elastic_score`] with the arcs' shifts.
+pub fn elastic_fit(
+    grid: &SegmentGrid<'_>,
+    outline: &Outline,
+    pl: &Placement,
+    check: &Check,
+    clutter: f64,
+    arcs: usize,
+    reach: f64,
+) -> ElasticFit {
     let (pts, tans) = outline.place(pl);
     let n = pts.len();
     if n == 0 {
-        return 0.0;
+        return ElasticFit::default();
     }
     let b = bbox_of(&pts);
     let diag = (b[2] - b[0]).hypot(b[3] - b[1]);
@@ -379,26 +416,63 @@ pub fn elastic_score(
     let step = reach * diag / 2.0;
     let norm = (1.0 - clutter).max(1e-6);
     let mut acc = 0.0;
+    let mut shifts = Vec::with_capacity(arcs);
     for k in 0..arcs {
         let (a, z) = (k * n / arcs, (k + 1) * n / arcs);
         let mut best: f64 = 0.0;
-        for oy in -2..=2 {
-            for ox in -2..=2 {
-                let off = [ox as f64 * step, oy as f64 * step];
-                let s: f64 = (a..z)
-                    .map(|i| {
-                        let q = [pts[i][0] + off[0], pts[i][1] + off[1]];
-                        grid.point_support(q, tans[i], tau, check.sin_tol)
-                    })
-                    .sum::<f64>()
-                    / (z - a).max(1) as f64;
-                best = best.max(s);
+        let mut shift = [0.0, 0.0];
+        // From the centre outwards, so that ties keep the smallest shift.
+        for (ox, oy) in SPIRAL {
+            let off = [ox as f64 * step, oy as f64 * step];
+            let s: f64 = (a..z)
+                .map(|i| {
+                    let q = [pts[i][0] + off[0], pts[i][1] + off[1]];
+                    grid.point_support(q, tans[i], tau, check.sin_tol)
+                })
+                .sum::<f64>()
+                / (z - a).max(1) as f64;
+            if s > best {
+                best = s;
+                shift = off;
             }
         }
+        shifts.push(shift);
         acc += ((best - clutter) / norm).max(0.0);
     }
-    acc / arcs as f64
+    ElasticFit {
+        score: acc / arcs as f64,
+        shifts,
+    }
 }
+
+/// The 5x5 grid of arc shifts (in steps), ordered by distance from the centre.
+const SPIRAL: [(i32, i32); 25] = [
+    (0, 0),
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+    (2, 0),
+    (-2, 0),
+    (0, 2),
+    (0, -2),
+    (2, 1),
+    (2, -1),
+    (-2, 1),
+    (-2, -1),
+    (1, 2),
+    (1, -2),
+    (-1, 2),
+    (-1, -2),
+    (2, 2),
+    (2, -2),
+    (-2, 2),
+    (-2, -2),
+];
 
 /// Mean oriented support of each eighth of a placed outline, in outline order.
 pub fn arc_supports(
