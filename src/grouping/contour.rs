@@ -54,6 +54,7 @@ fn along_outline(
 }
 
 /// Builds the detection of one hypothesis.
+#[allow(clippy::too_many_arguments)]
 pub fn detection(
     fd: &FrameData<'_>,
     model: &ShapeModel,
