@@ -664,6 +664,15 @@ mod tests {
     }
 
     #[test]
+    fn shipped_fast_preset_changes_only_the_walks() {
+        let fast = Params::from_yaml(include_str!("../config/fast.yaml")).unwrap();
+        let mut expected = Params::default();
+        expected.filter.particles = 50;
+        expected.detection.walk_top = 5;
+        assert_eq!(fast, expected);
+    }
+
+    #[test]
     fn unknown_key_is_named() {
         let err = Params::from_yaml("filter:\n  partcles: 5\n").unwrap_err();
         let msg = err.to_string();
