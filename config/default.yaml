@@ -90,7 +90,6 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
   refine_top: 6             # only this many best hypotheses per model and image are refined
   walk_top: 10              # the particle filter walks from this many best verified placements
-  aspects: [1.0]            # every seed is also tried at these aspects (width x a, height / a)
   elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting alone
   elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
   bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

@@ -340,11 +340,8 @@ pub struct DetectionParams {
     /// The particle filter walks from this many best verified placements per model and
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
-    /// Every seed placement is also tried at these aspects (`Placement::aspect`, width
-    /// scaled by `a`, height by `1/a`); 1 = the model's own proportions.
-    pub aspects: Vec<f64>,
     /// Elastic verification of the walked hypotheses: the outline is cut into this many
-    /// arcs, each free to shift on its own (`verify::elastic_score`).
+    /// arcs, each free to shift on its own (`verify::elastic_fit`).
     pub elastic_arcs: usize,
     /// Elastic verification: largest shift of an arc, fraction of the outline's box
     /// diagonal (0 = rigid verification only).
@@ -378,7 +375,6 @@ impl Default for DetectionParams {
             refine_rounds: 3,
             refine_top: 6,
             walk_top: 10,
-            aspects: vec![1.0],
             elastic_arcs: 8,
             elastic_reach: 0.06,
             bbox_from_contour: false,
@@ -583,14 +579,6 @@ impl Params {
         c.within("detection.nms_containment", d.nms_containment, 0.0, 1.0);
         c.at_least("detection.starts", d.starts, 1);
         c.at_least("detection.walk_top", d.walk_top, 1);
-        c.holds(
-            "detection.aspects",
-            !d.aspects.is_empty(),
-            "must list at least one aspect (1.0 = the model's own proportions)",
-        );
-        for &a in &d.aspects {
-            c.positive("detection.aspects", a);
-        }
         c.at_least("detection.elastic_arcs", d.elastic_arcs, 1);
         c.non_negative("detection.elastic_reach", d.elastic_reach);
         c.positive("detection.verify_tolerance", d.verify_tolerance);

@@ -280,24 +280,10 @@ pub fn hypotheses(
     let max_rot = check.max_rot;
     let coarse = Outline::of(model, (d.outline_points / 4).max(8));
     let v = |pl| verify::verify(fd.grid, &outline, pl, &check, None);
-    // Every seed at each aspect of `detection.aspects`, pivoting about its start point:
-    // the local search alone seldom climbs from a similarity to a much wider instance.
-    let pivot = {
-        let plan = PathPlan::of(&model.paths[0]);
-        let pk = model.paths[0].points[plan.k0];
-        [pk.x, pk.y]
-    };
-    let mut placed: Vec<(Seed, Verdict)> = Vec::new();
-    for s in seeds(fd, model, &coarse, p) {
-        let base = s.verdict.placement;
-        for &a in &d.aspects {
-            let mut pl = base;
-            pl.aspect = base.aspect * a;
-            let (q, r) = (base.apply(pivot), pl.apply_vec(pivot));
-            pl.t = [q[0] - r[0], q[1] - r[1]];
-            placed.push((s, v(pl)));
-        }
-    }
+    let mut placed: Vec<(Seed, Verdict)> = seeds(fd, model, &coarse, p)
+        .into_iter()
+        .map(|s| (s, v(s.verdict.placement)))
+        .collect();
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
     // Refine the best few placements only (the local search is costly).
     for (_, verdict) in placed.iter_mut().take(d.refine_top) {
@@ -314,15 +300,9 @@ pub fn hypotheses(
         .iter()
         .map(|(_, v)| verify::bbox_of(&outline.place(&v.placement).0))
         .collect();
-    let mut kept: Vec<usize> = Vec::new();
-    for i in 0..placed.len() {
-        if kept.len() >= d.walk_top {
-            break;
-        }
-        if kept.iter().all(|&k| iou(&boxes[k], &boxes[i]) <= d.nms_iou) {
-            kept.push(i);
-        }
-    }
+    let kept = greedy_nms(boxes.len(), d.walk_top, |k, i| {
+        iou(&boxes[k], &boxes[i]) > d.nms_iou
+    });
     let range = scale_range(model, fd.height, p);
     let main_plan = PathPlan::of(&model.paths[0]);
     let pk0 = model.paths[0].points[main_plan.k0];
@@ -516,25 +496,35 @@ pub fn suppresses(better: &[f64; 4], other: &[f64; 4], d: &crate::params::Detect
     iou > d.nms_iou || contained > d.nms_containment
 }
 
-/// Greedy non-maximum suppression: best first, drop any a kept one `suppresses`, keep at most `max_detections` scoring at least `min_score`.
-pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
-    hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let mut kept: Vec<Detection> = Vec::new();
-    for h in hyps {
-        if kept.len() >= p.detection.max_detections {
+/// Greedy non-maximum suppression over `n` items sorted best first: the indices of at most
+/// `limit` items, each kept unless `suppressed(kept, item)` holds for one already kept.
+fn greedy_nms(n: usize, limit: usize, suppressed: impl Fn(usize, usize) -> bool) -> Vec<usize> {
+    let mut kept: Vec<usize> = Vec::new();
+    for i in 0..n {
+        if kept.len() >= limit {
             break;
         }
-        if h.score < p.detection.min_score {
-            continue;
-        }
-        if kept
-            .iter()
-            .all(|k| k.model != h.model || !suppresses(&k.bbox, &h.bbox, &p.detection))
-        {
-            kept.push(h);
+        if !kept.iter().any(|&k| suppressed(k, i)) {
+            kept.push(i);
         }
     }
     kept
+}
+
+/// Greedy non-maximum suppression: best first, drop any a kept one `suppresses`, keep
+/// at most `max_detections` scoring at least `min_score`.
+pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
+    hyps.retain(|h| h.score >= p.detection.min_score);
+    hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let kept = greedy_nms(hyps.len(), p.detection.max_detections, |k, i| {
+        hyps[k].model == hyps[i].model && suppresses(&hyps[k].bbox, &hyps[i].bbox, &p.detection)
+    });
+    let mut keep = vec![false; hyps.len()];
+    kept.into_iter().for_each(|i| keep[i] = true);
+    hyps.into_iter()
+        .zip(keep)
+        .filter_map(|(h, k)| k.then_some(h))
+        .collect()
 }
 
 #[cfg(test)]

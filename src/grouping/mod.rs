@@ -87,7 +87,7 @@ pub struct Detection {
 pub struct Evidence {
     /// Verification score of the placed outline (clutter-corrected oriented support).
     pub outline: f64,
-    /// Elastic verification score (`verify::elastic_score`; equals `outline`'s rigid
+    /// Elastic verification score (`verify::elastic_fit`; equals `outline`'s rigid
     /// counterpart when `detection.elastic_reach` is 0).
     pub elastic: f64,
     /// Mean oriented support of the placed outline, before the clutter correction.

@@ -227,22 +227,44 @@ pub fn point_supports(
         .collect()
 }
 
-/// Mean oriented support of placed outline points.
-pub fn support(
-    grid: &SegmentGrid<'_>,
-    pts: &[[f64; 2]],
-    tans: &[[f64; 2]],
-    tau: f64,
-    sin_tol: f64,
-) -> f64 {
-    mean(&point_supports(grid, pts, tans, tau, sin_tol))
-}
-
 fn mean(v: &[f64]) -> f64 {
     if v.is_empty() {
         0.0
     } else {
         v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// The index range of arc `k` of `arcs` equal arcs over `n` outline points.
+fn arc(k: usize, n: usize, arcs: usize) -> std::ops::Range<usize> {
+    k * n / arcs..(k + 1) * n / arcs
+}
+
+/// An outline placed in the image with its box and the distance tolerance there.
+struct Placed {
+    pts: Vec<[f64; 2]>,
+    tans: Vec<[f64; 2]>,
+    bbox: [f64; 4],
+    /// `check.tol` times the box diagonal, at least 1.5 px.
+    tau: f64,
+}
+
+impl Placed {
+    fn of(outline: &Outline, pl: &Placement, check: &Check) -> Self {
+        let (pts, tans) = outline.place(pl);
+        let bbox = bbox_of(&pts);
+        let tau = (check.tol * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1])).max(1.5);
+        Placed {
+            pts,
+            tans,
+            bbox,
+            tau,
+        }
+    }
+
+    /// Oriented support of each placed point.
+    fn supports(&self, grid: &SegmentGrid<'_>, check: &Check) -> Vec<f64> {
+        point_supports(grid, &self.pts, &self.tans, self.tau, check.sin_tol)
     }
 }
 
@@ -260,8 +282,7 @@ pub fn part_score(supports: &[f64], c: f64, parts: usize, power: f64) -> f64 {
     let norm = (1.0 - c).max(1e-6);
     let mut acc = 0.0;
     for k in 0..parts {
-        let (a, b) = (k * n / parts, (k + 1) * n / parts);
-        let s = mean(&supports[a..b]);
+        let s = mean(&supports[arc(k, n, parts)]);
         acc += ((s - c) / norm).max(0.0).powf(power);
     }
     (acc / parts as f64).powf(1.0 / power)
@@ -338,11 +359,10 @@ pub fn verify(
     check: &Check,
     clutter: Option<f64>,
 ) -> Verdict {
-    let (pts, tans) = outline.place(&pl);
-    let b = bbox_of(&pts);
-    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
-    let c = clutter.unwrap_or_else(|| clutter_support(grid, b, tau, check.sin_tol));
+    let placed = Placed::of(outline, &pl, check);
+    let sup = placed.supports(grid, check);
+    let c =
+        clutter.unwrap_or_else(|| clutter_support(grid, placed.bbox, placed.tau, check.sin_tol));
     Verdict {
         placement: pl,
         support: mean(&sup),
@@ -351,26 +371,7 @@ pub fn verify(
     }
 }
 
-/// Elastic verification (beyond the paper): the placed outline is cut into `arcs` arcs of
-/// equal length, and each arc may shift on its own by up to `reach` (fraction of the box
-/// diagonal; a 5x5 grid of offsets) to where the edges back it best. A hand-drawn model
-/// never fits an instance exactly (a giraffe's neck, a mug's handle); rigid verification
-/// then under-scores the true object, while clutter gains little from the freedom since
-/// it backs no arc well anywhere. Returns the clutter-corrected mean of the arcs' best
-/// supports (`reach` 0 is the rigid score with `parts = arcs`, power 1).
-pub fn elastic_score(
-    grid: &SegmentGrid<'_>,
-    outline: &Outline,
-    pl: &Placement,
-    check: &Check,
-    clutter: f64,
-    arcs: usize,
-    reach: f64,
-) -> f64 {
-    elastic_fit(grid, outline, pl, check, clutter, arcs, reach).score
-}
-
-/// The elastic fit of a placement: its score ([`elastic_score`]) and each arc's best shift.
+/// The elastic fit of a placement: its score ([`elastic_fit`]) and each arc's best shift.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ElasticFit {
     pub score: f64,
@@ -382,19 +383,23 @@ impl ElasticFit {
     /// The placed outline points with each arc moved by its shift (unchanged if no shifts).
     pub fn deform(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let (n, arcs) = (pts.len(), self.shifts.len());
-        if arcs == 0 {
-            return pts.to_vec();
+        let mut out = pts.to_vec();
+        for (k, sh) in self.shifts.iter().enumerate() {
+            for q in &mut out[arc(k, n, arcs)] {
+                *q = [q[0] + sh[0], q[1] + sh[1]];
+            }
         }
-        (0..n)
-            .map(|i| {
-                let sh = self.shifts[(i * arcs / n.max(1)).min(arcs - 1)];
-                [pts[i][0] + sh[0], pts[i][1] + sh[1]]
-            })
-            .collect()
+        out
     }
 }
 
-/// [`elastic_score`] with the arcs' shifts.
+/// Elastic verification (beyond the paper): the placed outline is cut into `arcs` arcs of
+/// equal length, and each arc may shift on its own by up to `reach` (fraction of the box
+/// diagonal; a 5x5 grid of offsets) to where the edges back it best. A hand-drawn model
+/// never fits an instance exactly (a giraffe's neck, a mug's handle); rigid verification
+/// then under-scores the true object, while clutter gains little from the freedom since
+/// it backs no arc well anywhere. The score is the clutter-corrected mean of the arcs' best
+/// supports (`reach` 0 is the rigid score with `parts = arcs`, power 1).
 pub fn elastic_fit(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
@@ -404,33 +409,33 @@ pub fn elastic_fit(
     arcs: usize,
     reach: f64,
 ) -> ElasticFit {
-    let (pts, tans) = outline.place(pl);
-    let n = pts.len();
+    let placed = Placed::of(outline, pl, check);
+    let n = placed.pts.len();
     if n == 0 {
         return ElasticFit::default();
     }
-    let b = bbox_of(&pts);
-    let diag = (b[2] - b[0]).hypot(b[3] - b[1]);
-    let tau = (check.tol * diag).max(1.5);
+    let b = placed.bbox;
+    let step = reach * (b[2] - b[0]).hypot(b[3] - b[1]) / 2.0;
     let arcs = arcs.clamp(1, n);
-    let step = reach * diag / 2.0;
     let norm = (1.0 - clutter).max(1e-6);
     let mut acc = 0.0;
     let mut shifts = Vec::with_capacity(arcs);
     for k in 0..arcs {
-        let (a, z) = (k * n / arcs, (k + 1) * n / arcs);
+        let range = arc(k, n, arcs);
+        let len = range.len().max(1) as f64;
         let mut best: f64 = 0.0;
         let mut shift = [0.0, 0.0];
         // From the centre outwards, so that ties keep the smallest shift.
         for (ox, oy) in SPIRAL {
             let off = [ox as f64 * step, oy as f64 * step];
-            let s: f64 = (a..z)
+            let s: f64 = range
+                .clone()
                 .map(|i| {
-                    let q = [pts[i][0] + off[0], pts[i][1] + off[1]];
-                    grid.point_support(q, tans[i], tau, check.sin_tol)
+                    let q = [placed.pts[i][0] + off[0], placed.pts[i][1] + off[1]];
+                    grid.point_support(q, placed.tans[i], placed.tau, check.sin_tol)
                 })
                 .sum::<f64>()
-                / (z - a).max(1) as f64;
+                / len;
             if s > best {
                 best = s;
                 shift = off;
@@ -481,20 +486,14 @@ pub fn arc_supports(
     pl: &Placement,
     check: &Check,
 ) -> [f64; 8] {
-    let (pts, tans) = outline.place(pl);
-    let b = bbox_of(&pts);
-    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
+    let sup = Placed::of(outline, pl, check).supports(grid, check);
     let n = sup.len();
-    std::array::from_fn(|k| mean(&sup[k * n / 8..(k + 1) * n / 8]))
+    std::array::from_fn(|k| mean(&sup[arc(k, n, 8)]))
 }
 
 /// The support of a placement alone (no clutter term): a cheap first ranking of seeds.
 pub fn quick(grid: &SegmentGrid<'_>, outline: &Outline, pl: Placement, check: &Check) -> Verdict {
-    let (pts, tans) = outline.place(&pl);
-    let b = bbox_of(&pts);
-    let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-    let sup = point_supports(grid, &pts, &tans, tau, check.sin_tol);
+    let sup = Placed::of(outline, &pl, check).supports(grid, check);
     Verdict {
         placement: pl,
         support: mean(&sup),
@@ -636,9 +635,8 @@ mod tests {
         assert!((e - 0.5).abs() < 1e-12, "{e}");
     }
 
-    #[test]
-    fn a_placed_skeleton_on_its_own_centers_is_backed_and_elsewhere_not() {
-        use crate::centers::{self, CenterIndex, RadiusRange};
+    /// The built-in bottle and a placement of it in a 400x300 frame.
+    fn placed_bottle() -> (crate::params::Params, ShapeModel, Placement) {
         let p = crate::params::Params::default();
         let m = crate::model::build_builtin("bottle", &p.model).unwrap();
         let pl = Placement {
@@ -647,6 +645,13 @@ mod tests {
             aspect: 1.0,
             theta: 0.0,
         };
+        (p, m, pl)
+    }
+
+    #[test]
+    fn a_placed_skeleton_on_its_own_centers_is_backed_and_elsewhere_not() {
+        use crate::centers::{self, CenterIndex, RadiusRange};
+        let (p, m, pl) = placed_bottle();
         let segs = placed_outline_segments(&m, &pl);
         let range = RadiusRange {
             min: 2.0,
@@ -667,14 +672,7 @@ mod tests {
 
     #[test]
     fn an_arc_shifted_off_the_outline_is_recovered_by_the_elastic_score_only() {
-        let p = crate::params::Params::default();
-        let m = crate::model::build_builtin("bottle", &p.model).unwrap();
-        let pl = Placement {
-            t: [60.0, 30.0],
-            scale: 0.7,
-            aspect: 1.0,
-            theta: 0.0,
-        };
+        let (p, m, pl) = placed_bottle();
         let truth = placed_outline_segments(&m, &pl);
         // The instance differs from the model: the right half of its outline sits 8 px
         // further right (about 5% of the box diagonal).
@@ -700,7 +698,7 @@ mod tests {
             let rigid = verify(&grid, &outline, pl, &check, Some(0.0)).score;
             (
                 rigid,
-                elastic_score(&grid, &outline, &pl, &check, 0.0, 8, reach),
+                elastic_fit(&grid, &outline, &pl, &check, 0.0, 8, reach).score,
             )
         };
         let (rigid_true, elastic_true) = score(&truth, 0.06);
