@@ -83,7 +83,8 @@ struct Seed {
     verdict: Verdict,
 }
 
-fn wrap(a: f64) -> f64 {
+/// An angle in `[-π, π)`.
+pub(super) fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
 }

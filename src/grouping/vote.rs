@@ -13,6 +13,7 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
+use super::detect::wrap;
 use super::verify::Placement;
 use crate::centers::CenterPoint;
 use crate::model::ShapeModel;
@@ -56,11 +57,6 @@ fn readings(model: &ShapeModel) -> Vec<Reading> {
         }
     }
     out
-}
-
-fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
 }
 
 /// The `n` strongest placements of `model` the center points vote for, strongest first,
