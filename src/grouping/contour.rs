@@ -114,6 +114,14 @@ pub fn detection(
     } else {
         ob
     };
+    // A box reaches no farther than the image: the object's part outside is not seen.
+    let (w, h) = (fd.width as f64, fd.height as f64);
+    let bbox = [
+        bbox[0].clamp(0.0, w),
+        bbox[1].clamp(0.0, h),
+        bbox[2].clamp(0.0, w),
+        bbox[3].clamp(0.0, h),
+    ];
     Detection {
         model: model.name.clone(),
         score,
