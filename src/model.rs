@@ -43,6 +43,12 @@ pub struct ShapeModel {
     pub paths: Vec<ModelPath>,
     /// Outer contour of the shape (closed polygon), in model coordinates.
     pub outline: Vec<[f64; 2]>,
+    /// A line drawing's own lines (open polylines, model coordinates): every drawn part (an
+    /// apple's leaf, the side of a mug behind its handle), without the joins that closed the
+    /// shape (a giraffe's legs cut by the drawing's border). When present, they — not
+    /// `outline` — are the contour a placement is verified against. Empty for a mask.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lines: Vec<Vec<[f64; 2]>>,
     /// What was done to the input (gaps closed, parts chosen, ...).
     pub notes: Vec<String>,
 }
@@ -116,6 +122,7 @@ pub fn build_with_skeleton(
         height,
         paths,
         outline,
+        lines: Vec::new(),
         notes,
     };
     Ok((model, skel))
@@ -141,10 +148,21 @@ pub fn build_image_with_skeleton(
     params: &ModelParams,
 ) -> Result<(ShapeModel, Skeleton)> {
     let what = if source.is_empty() { name } else { source };
-    let (mask, mut notes) = skeleton::drawing::to_mask(&img.to_luma8(), params, what)?;
-    let (mut model, skel) = build_with_skeleton(&mask, name, source, params)?;
+    let drawing = skeleton::drawing::read(&img.to_luma8(), params, what)?;
+    let mut notes = drawing.notes;
+    let (mut model, skel) = build_with_skeleton(&drawing.mask, name, source, params)?;
     notes.append(&mut model.notes);
     model.notes = notes;
+    let (ox, oy) = (skel.offset.0 as f64, skel.offset.1 as f64);
+    model.lines = drawing
+        .lines
+        .iter()
+        .map(|l| {
+            l.iter()
+                .map(|q| skel.to_model([q[0] - ox, q[1] - oy]))
+                .collect()
+        })
+        .collect();
     Ok((model, skel))
 }
 
@@ -249,6 +267,7 @@ mod tests {
                 ],
             }],
             outline: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 40.0], [0.0, 40.0]],
+            lines: Vec::new(),
             notes: vec![],
         }
     }

@@ -44,29 +44,44 @@ pub struct Outline {
 }
 
 impl Outline {
-    /// `n` points along the closed polygon `model.outline`.
+    /// `n` points at equal arc length along the model's contour: its drawn lines
+    /// (`model.lines`, open polylines) when it has them, else the closed polygon
+    /// `model.outline`.
     pub fn of(model: &ShapeModel, n: usize) -> Self {
-        let poly = &model.outline;
-        let m = poly.len();
-        let seg_len = |i: usize| {
-            let (a, b) = (poly[i], poly[(i + 1) % m]);
-            (b[0] - a[0]).hypot(b[1] - a[1])
+        let closed = [model.outline.clone()];
+        let (curves, is_closed): (&[Vec<[f64; 2]>], bool) = if model.lines.is_empty() {
+            (&closed, true)
+        } else {
+            (&model.lines, false)
         };
-        let total: f64 = (0..m).map(seg_len).sum();
+        // Every piece of every curve, as (start, end).
+        let mut pieces: Vec<([f64; 2], [f64; 2])> = Vec::new();
+        for c in curves {
+            let m = c.len();
+            if m < 2 {
+                continue;
+            }
+            let last = if is_closed { m } else { m - 1 };
+            pieces.extend((0..last).map(|i| (c[i], c[(i + 1) % m])));
+        }
+        let len = |&(a, b): &([f64; 2], [f64; 2])| (b[0] - a[0]).hypot(b[1] - a[1]);
+        let total: f64 = pieces.iter().map(len).sum();
         let mut points = Vec::with_capacity(n);
         let mut tangents = Vec::with_capacity(n);
-        if m < 2 || total <= 0.0 {
+        if pieces.is_empty() || total <= 0.0 {
             return Outline { points, tangents };
         }
+        // Open curves: half a step in, so that their ends are not sampled twice.
+        let first = if is_closed { 0.0 } else { 0.5 };
         let (mut i, mut acc) = (0usize, 0.0);
         for k in 0..n {
-            let target = total * k as f64 / n as f64;
-            while acc + seg_len(i) < target && i + 1 < m {
-                acc += seg_len(i);
+            let target = total * (k as f64 + first) / n as f64;
+            while acc + len(&pieces[i]) < target && i + 1 < pieces.len() {
+                acc += len(&pieces[i]);
                 i += 1;
             }
-            let (a, b) = (poly[i], poly[(i + 1) % m]);
-            let l = seg_len(i).max(1e-12);
+            let (a, b) = pieces[i];
+            let l = len(&pieces[i]).max(1e-12);
             let u = ((target - acc) / l).clamp(0.0, 1.0);
             points.push([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]);
             tangents.push([(b[0] - a[0]) / l, (b[1] - a[1]) / l]);
@@ -610,6 +625,29 @@ pub(crate) fn placed_outline_segments(m: &ShapeModel, pl: &Placement) -> Vec<Seg
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_outline_follows_drawn_lines_when_the_model_has_them() {
+        let (_, mut m, _) = placed_bottle();
+        let closed = Outline::of(&m, 40);
+        assert_eq!(closed.points.len(), 40);
+        // Two open strokes, 30 and 10 px long: 3 of every 4 points on the first, none on the
+        // (undrawn) chord that would close them.
+        m.lines = vec![
+            vec![[0.0, 0.0], [30.0, 0.0]],
+            vec![[0.0, 20.0], [0.0, 30.0]],
+        ];
+        let o = Outline::of(&m, 40);
+        let on_first = o.points.iter().filter(|q| q[1] == 0.0).count();
+        let on_second = o
+            .points
+            .iter()
+            .filter(|q| q[0] == 0.0 && q[1] >= 20.0)
+            .count();
+        assert_eq!((on_first, on_second), (30, 10), "{:?}", o.points);
+        assert_eq!(o.tangents[0], [1.0, 0.0]);
+        assert_eq!(o.tangents[39], [0.0, 1.0]);
+    }
 
     #[test]
     fn one_part_is_the_clutter_corrected_mean() {

@@ -17,12 +17,29 @@ fn shape_err(what: &str, reason: impl Into<String>) -> Error {
     }
 }
 
+/// A shape image read as a mask, and as drawn lines when it is a line drawing.
+#[derive(Debug, Clone)]
+pub struct Drawing {
+    /// 255 inside the shape.
+    pub mask: GrayImage,
+    /// What was done to the input.
+    pub notes: Vec<String>,
+    /// A line drawing's own lines, thinned and traced into open polylines (input pixel
+    /// coordinates), without the joins added to close it; empty for a filled mask.
+    pub lines: Vec<Vec<[f64; 2]>>,
+}
+
 /// Turns a gray image into a mask (255 inside), saying in the notes what was done.
 ///
 /// The background is the value (dark or light, split at 128) most frequent on the image
 /// border; the rest is ink. Ink nowhere farther than `line_max_width` from the background is
 /// a line drawing.
 pub fn to_mask(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<(GrayImage, Vec<String>)> {
+    read(gray, p, what).map(|d| (d.mask, d.notes))
+}
+
+/// Like [`to_mask`], also tracing a line drawing's lines.
+pub fn read(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<Drawing> {
     let (w, h) = gray.dimensions();
     if w == 0 || h == 0 {
         return Err(shape_err(what, "the image has no pixels"));
@@ -57,7 +74,11 @@ pub fn to_mask(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<(GrayIma
     };
     if (thickest as f64) > p.line_max_width * p.line_max_width {
         let note = format!("filled mask: {tone} pixels are inside");
-        return Ok((as_mask(&ink), vec![note]));
+        return Ok(Drawing {
+            mask: as_mask(&ink),
+            notes: vec![note],
+            lines: Vec::new(),
+        });
     }
     let mut notes = vec![format!(
         "line drawing: {tone} lines at most {:.1} px from their edge",
@@ -90,7 +111,75 @@ pub fn to_mask(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<(GrayIma
         "filled {} enclosed region(s) of {areas:?} px, lines included",
         areas.len()
     ));
-    Ok((filled, notes))
+    let lines = trace_lines(&ink, &ft, wu, hu, p.outline_tolerance);
+    notes.push(format!("drawn lines: {} polyline(s)", lines.len()));
+    Ok(Drawing {
+        mask: filled,
+        notes,
+        lines,
+    })
+}
+
+/// The ink thinned to one pixel (end points kept), linked into chains at junctions and
+/// simplified by Douglas-Peucker within `tolerance` pixels: open polylines, pixel centres.
+fn trace_lines(
+    ink: &[bool],
+    ft: &distance::FeatureTransform,
+    w: usize,
+    h: usize,
+    tolerance: f64,
+) -> Vec<Vec<[f64; 2]>> {
+    use imageproc::point::Point;
+    let mut thin = ink.to_vec();
+    prune::thin(&mut thin, w, h, ft, prune::Keep::Ends);
+    let binary = GrayImage::from_fn(w as u32, h as u32, |x, y| {
+        Luma([if thin[y as usize * w + x as usize] {
+            255
+        } else {
+            0
+        }])
+    });
+    let edges = crate::edges::EdgeMap {
+        binary,
+        strength: vec![1.0; w * h],
+    };
+    crate::segments::chains::link(&edges, 2)
+        .into_iter()
+        .map(|c| {
+            let mut curve: Vec<Point<f64>> = c
+                .pixels
+                .iter()
+                .map(|q| Point::new(q[0] as f64, q[1] as f64))
+                .collect();
+            // A chain from a junction back to itself is a loop too.
+            let returns = curve.len() > 2 && curve[0] == curve[curve.len() - 1];
+            if returns {
+                curve.pop();
+            }
+            let eps = tolerance.max(1e-6);
+            let dp =
+                |part: &[Point<f64>]| imageproc::geometry::approximate_polygon_dp(part, eps, false);
+            let simple = if (c.closed || returns) && curve.len() > 2 {
+                // A loop: simplified as two open halves, split where farthest from its start
+                // (Douglas-Peucker needs distinct ends).
+                let far = (1..curve.len())
+                    .max_by(|&a, &b| {
+                        let d = |i: usize| (curve[i].x - curve[0].x).hypot(curve[i].y - curve[0].y);
+                        d(a).total_cmp(&d(b))
+                    })
+                    .unwrap_or(1);
+                let mut second: Vec<Point<f64>> = curve[far..].to_vec();
+                second.push(curve[0]);
+                let mut out = dp(&curve[..=far]);
+                out.extend(dp(&second).into_iter().skip(1));
+                out
+            } else {
+                dp(&curve)
+            };
+            simple.into_iter().map(|q| [q.x, q.y]).collect::<Vec<_>>()
+        })
+        .filter(|l| l.len() >= 2)
+        .collect()
 }
 
 /// Joins open line ends pairwise, closest pairs first, when closer than `gap`; draws the
@@ -216,5 +305,59 @@ mod tests {
         let blank = GrayImage::from_pixel(10, 10, Luma([255]));
         let err = to_mask(&blank, &ModelParams::default(), "t").unwrap_err();
         assert!(err.to_string().contains("uniform"), "{err}");
+    }
+
+    /// Sum of the polylines' lengths, and whether some polyline point is near `q`.
+    fn length_and_near(lines: &[Vec<[f64; 2]>], q: [f64; 2]) -> (f64, bool) {
+        let len = lines
+            .iter()
+            .flat_map(|l| l.windows(2))
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        let near = lines
+            .iter()
+            .flatten()
+            .any(|p| (p[0] - q[0]).hypot(p[1] - q[1]) < 2.5);
+        (len, near)
+    }
+
+    #[test]
+    fn drawn_lines_keep_every_part_and_leave_out_the_joins() {
+        // A closed rectangle (perimeter 2 * (40 + 30) = 140) and, apart from it, a small
+        // closed square (perimeter 32): both are drawn lines, though only the rectangle
+        // becomes the mask's part with a skeleton.
+        let mut img = GrayImage::from_pixel(80, 60, Luma([255]));
+        draw_hollow_rect_mut(&mut img, Rect::at(10, 20).of_size(41, 31), Luma([0]));
+        draw_hollow_rect_mut(&mut img, Rect::at(60, 2).of_size(9, 9), Luma([0]));
+        let d = read(&img, &ModelParams::default(), "t").unwrap();
+        // Thinning and Douglas-Peucker cut each corner by a pixel or two.
+        let (len, near_small) = length_and_near(&d.lines, [60.0, 2.0]);
+        assert!((len - 172.0).abs() < 10.0, "length {len}, {:?}", d.lines);
+        assert!(near_small, "{:?}", d.lines);
+        // The same rectangle with a 6 px gap: the join closes the mask, not the lines.
+        let mut open = GrayImage::from_pixel(60, 50, Luma([255]));
+        draw_hollow_rect_mut(&mut open, Rect::at(10, 10).of_size(41, 31), Luma([0]));
+        for x in 20..26 {
+            open.put_pixel(x, 10, Luma([255]));
+        }
+        let d = read(&open, &ModelParams::default(), "t").unwrap();
+        assert_eq!(d.mask.get_pixel(30, 25).0[0], 255);
+        let (len, near_gap) = length_and_near(&d.lines, [22.5, 10.0]);
+        assert!((len - 134.0).abs() < 10.0, "length {len}, {:?}", d.lines);
+        assert!(!near_gap, "{:?}", d.lines);
+        // A filled mask has no drawn lines.
+        let blob = GrayImage::from_fn(40, 40, |x, y| {
+            Luma([if (10..30).contains(&x) && (10..30).contains(&y) {
+                0
+            } else {
+                255
+            }])
+        });
+        assert!(
+            read(&blob, &ModelParams::default(), "t")
+                .unwrap()
+                .lines
+                .is_empty()
+        );
     }
 }
