@@ -90,6 +90,9 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
   refine_top: 6             # only this many best hypotheses per model and image are refined
   walk_top: 10              # the particle filter walks from this many best verified placements
-  elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting alone
+  elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting to its best
   elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
+  elastic_steps: 2          # elastic verification: shifts on a grid of 2 * this + 1 offsets per axis
+  elastic_link: 4           # elastic verification: neighbouring arcs' shifts differ by at most this many steps (4 = free)
+  open_end_reach: 0.3       # from a drawing's free line ends the contour follows segments on, up to this * placed height
   bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

@@ -49,6 +49,11 @@ pub struct ShapeModel {
     /// `outline` — are the contour a placement is verified against. Empty for a mask.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub lines: Vec<Vec<[f64; 2]>>,
+    /// Where the drawing stops short of closing the object: its free line ends, each as
+    /// `[point, outward unit direction]` (model coordinates). The grouped contour may follow
+    /// the image's segments on from there (a giraffe's legs below the drawing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub open_ends: Vec<[[f64; 2]; 2]>,
     /// What was done to the input (gaps closed, parts chosen, ...).
     pub notes: Vec<String>,
 }
@@ -123,6 +128,7 @@ pub fn build_with_skeleton(
         paths,
         outline,
         lines: Vec::new(),
+        open_ends: Vec::new(),
         notes,
     };
     Ok((model, skel))
@@ -162,6 +168,11 @@ pub fn build_image_with_skeleton(
                 .map(|q| skel.to_model([q[0] - ox, q[1] - oy]))
                 .collect()
         })
+        .collect();
+    model.open_ends = drawing
+        .open_ends
+        .iter()
+        .map(|[q, d]| [skel.to_model([q[0] - ox, q[1] - oy]), *d])
         .collect();
     Ok((model, skel))
 }
@@ -268,6 +279,7 @@ mod tests {
             }],
             outline: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 40.0], [0.0, 40.0]],
             lines: Vec::new(),
+            open_ends: Vec::new(),
             notes: vec![],
         }
     }

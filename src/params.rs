@@ -341,11 +341,20 @@ pub struct DetectionParams {
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
     /// Elastic verification of the walked hypotheses: the outline is cut into this many
-    /// arcs, each free to shift on its own (`verify::elastic_fit`).
+    /// arcs, each shifting to where the edges back it best (`verify::elastic_fit`).
     pub elastic_arcs: usize,
-    /// Elastic verification: largest shift of an arc, fraction of the outline's box
-    /// diagonal (0 = rigid verification only).
+    /// Elastic verification: largest shift of an arc along x or y, fraction of the
+    /// outline's box diagonal (0 = rigid verification only).
     pub elastic_reach: f64,
+    /// Elastic verification: shifts on a grid of `2 * this + 1` offsets per axis.
+    pub elastic_steps: usize,
+    /// Elastic verification: neighbouring arcs' shifts differ by at most this many grid
+    /// steps per axis (`2 * elastic_steps` or more: every arc free).
+    pub elastic_link: usize,
+    /// Where a line drawing stops short of closing the object (its free line ends), the
+    /// grouped contour follows the image's segments on for up to this fraction of the
+    /// placed model's height, and the box takes them in (0 = never).
+    pub open_end_reach: f64,
     /// The box is that of the grouped contour (`true`) or of the placed (refined) model
     /// outline (`false`, the default: a partial contour undershoots the object's box).
     pub bbox_from_contour: bool,
@@ -377,6 +386,9 @@ impl Default for DetectionParams {
             walk_top: 10,
             elastic_arcs: 8,
             elastic_reach: 0.06,
+            elastic_steps: 2,
+            elastic_link: 4,
+            open_end_reach: 0.3,
             bbox_from_contour: false,
         }
     }
@@ -581,6 +593,8 @@ impl Params {
         c.at_least("detection.walk_top", d.walk_top, 1);
         c.at_least("detection.elastic_arcs", d.elastic_arcs, 1);
         c.non_negative("detection.elastic_reach", d.elastic_reach);
+        c.at_least("detection.elastic_steps", d.elastic_steps, 1);
+        c.non_negative("detection.open_end_reach", d.open_end_reach);
         c.positive("detection.verify_tolerance", d.verify_tolerance);
         c.within(
             "detection.orientation_tolerance_deg",
@@ -649,6 +663,26 @@ mod tests {
     fn shipped_default_yaml_equals_code_defaults() {
         let text = include_str!("../config/default.yaml");
         assert_eq!(Params::from_yaml(text).unwrap(), Params::default());
+        // ... and documents every key the code has.
+        fn keys(v: &serde_norway::Value, at: &str, out: &mut Vec<String>) {
+            if let serde_norway::Value::Mapping(m) = v {
+                for (k, v) in m {
+                    let k = format!("{at}{}", k.as_str().unwrap_or("?"));
+                    out.push(k.clone());
+                    keys(v, &format!("{k}."), out);
+                }
+            }
+        }
+        let (mut file, mut code) = (Vec::new(), Vec::new());
+        keys(&serde_norway::from_str(text).unwrap(), "", &mut file);
+        keys(
+            &serde_norway::to_value(Params::default()).unwrap(),
+            "",
+            &mut code,
+        );
+        file.sort();
+        code.sort();
+        assert_eq!(file, code);
     }
 
     #[test]

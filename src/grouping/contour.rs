@@ -11,7 +11,7 @@
 
 use super::Detection;
 use super::detect::FrameData;
-use super::verify::{ElasticFit, Outline, Verdict, bbox_of};
+use super::verify::{ElasticFit, Outline, SegmentGrid, Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
 use crate::params::Params;
@@ -51,6 +51,56 @@ fn along_outline(
         }
     }
     mid_index
+}
+
+/// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
+/// `used` that starts within `tol` of the current point, runs along `dir` (orientation
+/// within `sin_tol`) and reaches farthest along it, until none does or the contour has
+/// gone `reach` pixels along `dir`. The segments, in order.
+#[allow(clippy::too_many_arguments)]
+fn follow(
+    grid: &SegmentGrid<'_>,
+    segments: &[Segment],
+    q: [f64; 2],
+    dir: [f64; 2],
+    tol: f64,
+    sin_tol: f64,
+    reach: f64,
+    used: &[usize],
+) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    let (mut p, mut gone) = (q, 0.0);
+    while gone < reach {
+        let mut best: Option<(f64, usize, [f64; 2])> = None;
+        grid.near(p, tol, |k| {
+            if used.contains(&k) || out.contains(&k) {
+                return;
+            }
+            let s = &segments[k];
+            let d = s.direction();
+            if (d[0] * dir[1] - d[1] * dir[0]).abs() > sin_tol {
+                return;
+            }
+            let along = |e: [f64; 2]| (e[0] - p[0]) * dir[0] + (e[1] - p[1]) * dir[1];
+            let (near, far) = if along(s.a) <= along(s.b) {
+                (s.a, s.b)
+            } else {
+                (s.b, s.a)
+            };
+            let gap = (near[0] - p[0]).hypot(near[1] - p[1]);
+            let ahead = along(far);
+            if gap <= tol && ahead > tol && best.is_none_or(|(b, _, _)| ahead > b) {
+                best = Some((ahead, k, far));
+            }
+        });
+        let Some((ahead, k, far)) = best else {
+            break;
+        };
+        out.push(k);
+        gone += ahead;
+        p = far;
+    }
+    out
 }
 
 /// Builds the detection of one hypothesis.
@@ -107,12 +157,59 @@ pub fn detection(
         }
     }
     chosen.sort_unstable();
-    let segments: Vec<Segment> = chosen.iter().map(|&(_, s)| fd.segments[s]).collect();
+    let mut segments: Vec<Segment> = chosen.iter().map(|&(_, s)| fd.segments[s]).collect();
+    // Where the drawing cut the object off, its contour goes on along the image's segments.
+    let (rigid, _) = outline.place(&verdict.placement);
+    let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
+    let mut beyond: Vec<usize> = Vec::new();
+    for [at, dir] in &model.open_ends {
+        let q = verdict.placement.apply(*at);
+        // The end moves with the arc of the outline point nearest to it.
+        let Some(i) = (0..rigid.len()).min_by(|&a, &b| {
+            let d = |k: usize| (rigid[k][0] - q[0]).hypot(rigid[k][1] - q[1]);
+            d(a).total_cmp(&d(b))
+        }) else {
+            continue;
+        };
+        let q = [
+            q[0] + pts[i][0] - rigid[i][0],
+            q[1] + pts[i][1] - rigid[i][1],
+        ];
+        let v = verdict.placement.apply_vec(*dir);
+        let l = v[0].hypot(v[1]).max(1e-12);
+        let used: Vec<usize> = chosen
+            .iter()
+            .map(|&(_, s)| s)
+            .chain(beyond.iter().copied())
+            .collect();
+        beyond.extend(follow(
+            fd.grid,
+            fd.segments,
+            q,
+            [v[0] / l, v[1] / l],
+            tau,
+            sin_tol,
+            reach,
+            &used,
+        ));
+    }
+    segments.extend(beyond.iter().map(|&s| fd.segments[s]));
     let bbox = if p.detection.bbox_from_contour && !segments.is_empty() {
         let ends: Vec<[f64; 2]> = segments.iter().flat_map(|s| [s.a, s.b]).collect();
         bbox_of(&ends)
     } else {
-        ob
+        let mut b = ob;
+        for s in beyond.iter().map(|&s| &fd.segments[s]) {
+            for e in [s.a, s.b] {
+                b = [
+                    b[0].min(e[0]),
+                    b[1].min(e[1]),
+                    b[2].max(e[0]),
+                    b[3].max(e[1]),
+                ];
+            }
+        }
+        b
     };
     // A box reaches no farther than the image: the object's part outside is not seen.
     let (w, h) = (fd.width as f64, fd.height as f64);
@@ -129,5 +226,58 @@ pub fn detection(
         segments,
         skeleton,
         evidence: Default::default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_contour_is_followed_along_its_direction_only_and_within_reach() {
+        let segs = vec![
+            Segment::new([100.0, 52.0], [100.0, 90.0]), // continues the end at (100, 50)
+            Segment::new([101.0, 92.0], [103.0, 130.0]), // and on, slightly bent
+            Segment::new([100.0, 60.0], [140.0, 60.0]), // across: not followed
+            Segment::new([103.0, 133.0], [104.0, 170.0]), // beyond the reach
+            Segment::new([60.0, 40.0], [60.0, 80.0]),   // parallel but far
+        ];
+        let grid = SegmentGrid::new(&segs, 200, 200, 16.0);
+        let sin_tol = 30f64.to_radians().sin();
+        let got = follow(
+            &grid,
+            &segs,
+            [100.0, 50.0],
+            [0.0, 1.0],
+            4.0,
+            sin_tol,
+            70.0,
+            &[],
+        );
+        assert_eq!(got, vec![0, 1]);
+        // Already grouped segments are not taken again; nothing else starts there.
+        let got = follow(
+            &grid,
+            &segs,
+            [100.0, 50.0],
+            [0.0, 1.0],
+            4.0,
+            sin_tol,
+            70.0,
+            &[0],
+        );
+        assert!(got.is_empty(), "{got:?}");
+        // Pointing the other way: nothing ahead.
+        let got = follow(
+            &grid,
+            &segs,
+            [100.0, 50.0],
+            [0.0, -1.0],
+            4.0,
+            sin_tol,
+            70.0,
+            &[],
+        );
+        assert!(got.is_empty(), "{got:?}");
     }
 }

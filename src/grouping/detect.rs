@@ -357,8 +357,7 @@ pub fn hypotheses(
                 &verdict.placement,
                 &check,
                 verdict.clutter,
-                d.elastic_arcs,
-                d.elastic_reach,
+                &verify::Elastic::of(d),
             )
         } else {
             verify::ElasticFit {

@@ -408,21 +408,49 @@ impl ElasticFit {
     }
 }
 
-/// Elastic verification (beyond the paper): the placed outline is cut into `arcs` arcs of
-/// equal length, and each arc may shift on its own by up to `reach` (fraction of the box
-/// diagonal; a 5x5 grid of offsets) to where the edges back it best. A hand-drawn model
-/// never fits an instance exactly (a giraffe's neck, a mug's handle); rigid verification
-/// then under-scores the true object, while clutter gains little from the freedom since
-/// it backs no arc well anywhere. The score is the clutter-corrected mean of the arcs' best
-/// supports (`reach` 0 is the rigid score with `parts = arcs`, power 1).
+/// How far and how freely the arcs of an elastic fit may move (from `detection.elastic_*`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Elastic {
+    /// The outline is cut into this many arcs of equal length.
+    pub arcs: usize,
+    /// Largest shift of an arc along x or y, fraction of the placed outline's box diagonal.
+    pub reach: f64,
+    /// Shifts are tried on a grid of `2 steps + 1` offsets per axis within the reach.
+    pub steps: usize,
+    /// Neighbouring arcs' shifts differ by at most this many grid steps per axis (so the
+    /// outline bends rather than tears); `2 steps` or more leaves every arc free.
+    pub link: usize,
+}
+
+impl Elastic {
+    /// The elastic fit the detection parameters ask for.
+    pub fn of(d: &crate::params::DetectionParams) -> Self {
+        Elastic {
+            arcs: d.elastic_arcs,
+            reach: d.elastic_reach,
+            steps: d.elastic_steps,
+            link: d.elastic_link,
+        }
+    }
+}
+
+/// Elastic verification (beyond the paper): the placed outline is cut into `e.arcs` arcs of
+/// equal length, and each arc may shift by up to `e.reach` (fraction of the box diagonal; a
+/// grid of offsets) to where the edges back it best, neighbouring arcs (in outline order)
+/// by at most `e.link` grid steps apart. A hand-drawn model never fits an instance exactly (a
+/// giraffe's neck, a mug's handle, a longer bottle neck); rigid verification then
+/// under-scores the true object, while clutter gains little from the freedom since it
+/// backs no chain of coherently shifted arcs well. The best chain of shifts is found exactly
+/// by dynamic programming along the arcs (Viterbi; the link from the last arc back to the
+/// first is not enforced). The score is the clutter-corrected mean of the arcs' supports
+/// (`reach` 0 is the rigid score with `parts = arcs`, power 1).
 pub fn elastic_fit(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
     pl: &Placement,
     check: &Check,
     clutter: f64,
-    arcs: usize,
-    reach: f64,
+    e: &Elastic,
 ) -> ElasticFit {
     let placed = Placed::of(outline, pl, check);
     let n = placed.pts.len();
@@ -430,69 +458,74 @@ pub fn elastic_fit(
         return ElasticFit::default();
     }
     let b = placed.bbox;
-    let step = reach * (b[2] - b[0]).hypot(b[3] - b[1]) / 2.0;
-    let arcs = arcs.clamp(1, n);
+    let g = e.steps.max(1) as i32;
+    let step = e.reach * (b[2] - b[0]).hypot(b[3] - b[1]) / g as f64;
+    let side = (2 * g + 1) as usize;
+    let states: Vec<(i32, i32)> = (-g..=g)
+        .flat_map(|y| (-g..=g).map(move |x| (x, y)))
+        .collect();
+    let arcs = e.arcs.clamp(1, n);
     let norm = (1.0 - clutter).max(1e-6);
-    let mut acc = 0.0;
-    let mut shifts = Vec::with_capacity(arcs);
-    for k in 0..arcs {
-        let range = arc(k, n, arcs);
-        let len = range.len().max(1) as f64;
-        let mut best: f64 = 0.0;
-        let mut shift = [0.0, 0.0];
-        // From the centre outwards, so that ties keep the smallest shift.
-        for (ox, oy) in SPIRAL {
-            let off = [ox as f64 * step, oy as f64 * step];
-            let s: f64 = range
-                .clone()
-                .map(|i| {
-                    let q = [placed.pts[i][0] + off[0], placed.pts[i][1] + off[1]];
-                    grid.point_support(q, placed.tans[i], placed.tau, check.sin_tol)
+    // Each arc's clutter-corrected support at each shift, less a hair per step of shift so
+    // that ties keep the smallest.
+    let gain: Vec<Vec<f64>> = (0..arcs)
+        .map(|k| {
+            let range = arc(k, n, arcs);
+            let len = range.len().max(1) as f64;
+            states
+                .iter()
+                .map(|&(ox, oy)| {
+                    let off = [ox as f64 * step, oy as f64 * step];
+                    let s: f64 = range
+                        .clone()
+                        .map(|i| {
+                            let q = [placed.pts[i][0] + off[0], placed.pts[i][1] + off[1]];
+                            grid.point_support(q, placed.tans[i], placed.tau, check.sin_tol)
+                        })
+                        .sum::<f64>()
+                        / len;
+                    ((s - clutter) / norm).max(0.0) - 1e-9 * (ox.abs() + oy.abs()) as f64
                 })
-                .sum::<f64>()
-                / len;
-            if s > best {
-                best = s;
-                shift = off;
+                .collect()
+        })
+        .collect();
+    // Viterbi over the chain of arcs.
+    let link = e.link as i32;
+    let mut total = gain[0].clone();
+    let mut back: Vec<Vec<usize>> = Vec::with_capacity(arcs);
+    back.push(Vec::new());
+    for row in gain.iter().skip(1) {
+        let mut next = vec![f64::NEG_INFINITY; states.len()];
+        let mut from = vec![0usize; states.len()];
+        for (j, &(x, y)) in states.iter().enumerate() {
+            for py in (y - link).max(-g)..=(y + link).min(g) {
+                for px in (x - link).max(-g)..=(x + link).min(g) {
+                    let i = (py + g) as usize * side + (px + g) as usize;
+                    if total[i] > next[j] {
+                        next[j] = total[i];
+                        from[j] = i;
+                    }
+                }
             }
+            next[j] += row[j];
         }
-        shifts.push(shift);
-        acc += ((best - clutter) / norm).max(0.0);
+        total = next;
+        back.push(from);
     }
-    ElasticFit {
-        score: acc / arcs as f64,
-        shifts,
+    let mut j = (0..states.len())
+        .max_by(|&a, &b| total[a].total_cmp(&total[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
+    let score = total[j].max(0.0) / arcs as f64;
+    let mut shifts = vec![[0.0, 0.0]; arcs];
+    for k in (0..arcs).rev() {
+        let (ox, oy) = states[j];
+        shifts[k] = [ox as f64 * step, oy as f64 * step];
+        if k > 0 {
+            j = back[k][j];
+        }
     }
+    ElasticFit { score, shifts }
 }
-
-/// The 5x5 grid of arc shifts (in steps), ordered by distance from the centre.
-const SPIRAL: [(i32, i32); 25] = [
-    (0, 0),
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-    (2, 0),
-    (-2, 0),
-    (0, 2),
-    (0, -2),
-    (2, 1),
-    (2, -1),
-    (-2, 1),
-    (-2, -1),
-    (1, 2),
-    (1, -2),
-    (-1, 2),
-    (-1, -2),
-    (2, 2),
-    (2, -2),
-    (-2, 2),
-    (-2, -2),
-];
 
 /// Mean oriented support of each eighth of a placed outline, in outline order.
 pub fn arc_supports(
@@ -564,7 +597,19 @@ pub fn refine(
         step.iter_mut().for_each(|s| *s /= 2.0);
     }
     // The final score takes the clutter of the final box.
-    verify(grid, outline, best.placement, check, None)
+    let f = verify(grid, outline, best.placement, check, None);
+    if std::env::var("CG_DEBUG_REFINE").is_ok() {
+        eprintln!(
+            "refine: start s {:.3} a {:.3} -> s {:.3} a {:.3} th {:.3}, score {:.3}",
+            start.scale,
+            start.aspect,
+            f.placement.scale,
+            f.placement.aspect,
+            f.placement.theta,
+            f.score
+        );
+    }
+    f
 }
 
 /// Symmetry support of a placement (beyond the paper, in its spirit): how much of the
@@ -736,7 +781,20 @@ mod tests {
             let rigid = verify(&grid, &outline, pl, &check, Some(0.0)).score;
             (
                 rigid,
-                elastic_fit(&grid, &outline, &pl, &check, 0.0, 8, reach).score,
+                elastic_fit(
+                    &grid,
+                    &outline,
+                    &pl,
+                    &check,
+                    0.0,
+                    &Elastic {
+                        arcs: 8,
+                        reach,
+                        steps: 2,
+                        link: 4,
+                    },
+                )
+                .score,
             )
         };
         let (rigid_true, elastic_true) = score(&truth, 0.06);
@@ -744,6 +802,27 @@ mod tests {
         assert!(rigid_true > 0.9 && elastic_true >= rigid_true - 1e-9);
         assert!(rigid_bent < 0.8 * rigid_true, "rigid {rigid_bent}");
         assert!(elastic_bent > 0.85, "elastic {elastic_bent}");
+        // Arcs linked with no slack move as one: the bent arc is not recovered.
+        let grid = SegmentGrid::new(&bent, 400, 300, 16.0);
+        let e = |link| Elastic {
+            arcs: 8,
+            reach: 0.06,
+            steps: 2,
+            link,
+        };
+        let stiff = elastic_fit(&grid, &outline, &pl, &check, 0.0, &e(0));
+        assert!(
+            stiff.shifts.windows(2).all(|w| w[0] == w[1]),
+            "{:?}",
+            stiff.shifts
+        );
+        assert!(
+            stiff.score < elastic_bent - 0.05,
+            "{} vs {elastic_bent}",
+            stiff.score
+        );
+        let free = elastic_fit(&grid, &outline, &pl, &check, 0.0, &e(4)).score;
+        assert!((free - elastic_bent).abs() < 1e-12);
         // Without reach the elastic score is the rigid score over eight arcs.
         let (rigid0, elastic0) = score(&bent, 0.0);
         assert!((rigid0 - elastic0).abs() < 0.02, "{rigid0} vs {elastic0}");

@@ -27,6 +27,10 @@ pub struct Drawing {
     /// A line drawing's own lines, thinned and traced into open polylines (input pixel
     /// coordinates), without the joins added to close it; empty for a filled mask.
     pub lines: Vec<Vec<[f64; 2]>>,
+    /// Free line ends (`[point, outward unit direction]`, input pixel coordinates): where
+    /// the drawing stops short of closing the object (a giraffe's legs cut off), so its
+    /// contour goes on beyond the model.
+    pub open_ends: Vec<[[f64; 2]; 2]>,
 }
 
 /// Turns a gray image into a mask (255 inside), saying in the notes what was done.
@@ -78,6 +82,7 @@ pub fn read(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<Drawing> {
             mask: as_mask(&ink),
             notes: vec![note],
             lines: Vec::new(),
+            open_ends: Vec::new(),
         });
     }
     let mut notes = vec![format!(
@@ -113,11 +118,45 @@ pub fn read(gray: &GrayImage, p: &ModelParams, what: &str) -> Result<Drawing> {
     ));
     let lines = trace_lines(&ink, &ft, wu, hu, p.outline_tolerance);
     notes.push(format!("drawn lines: {} polyline(s)", lines.len()));
+    let open_ends = open_ends(&lines);
+    if !open_ends.is_empty() {
+        notes.push(format!(
+            "{} free line end(s): the contour goes on there",
+            open_ends.len()
+        ));
+    }
     Ok(Drawing {
         mask: filled,
         notes,
         lines,
+        open_ends,
     })
+}
+
+/// The free ends of the polylines (no other line end within 2.5 px: not at a junction, not
+/// closing a loop), with the outward direction of their last piece.
+fn open_ends(lines: &[Vec<[f64; 2]>]) -> Vec<[[f64; 2]; 2]> {
+    let ends: Vec<([f64; 2], [f64; 2])> = lines
+        .iter()
+        .filter(|l| l.len() >= 2)
+        .flat_map(|l| {
+            let n = l.len();
+            [(l[0], l[1]), (l[n - 1], l[n - 2])]
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (i, &(end, prev)) in ends.iter().enumerate() {
+        let shared = ends
+            .iter()
+            .enumerate()
+            .any(|(j, &(e, _))| j != i && (e[0] - end[0]).hypot(e[1] - end[1]) < 2.5);
+        let (dx, dy) = (end[0] - prev[0], end[1] - prev[1]);
+        let len = dx.hypot(dy);
+        if !shared && len > 0.0 {
+            out.push([end, [dx / len, dy / len]]);
+        }
+    }
+    out
 }
 
 /// The ink thinned to one pixel (end points kept), linked into chains at junctions and
@@ -334,6 +373,7 @@ mod tests {
         let (len, near_small) = length_and_near(&d.lines, [60.0, 2.0]);
         assert!((len - 172.0).abs() < 10.0, "length {len}, {:?}", d.lines);
         assert!(near_small, "{:?}", d.lines);
+        assert!(d.open_ends.is_empty(), "{:?}", d.open_ends);
         // The same rectangle with a 6 px gap: the join closes the mask, not the lines.
         let mut open = GrayImage::from_pixel(60, 50, Luma([255]));
         draw_hollow_rect_mut(&mut open, Rect::at(10, 10).of_size(41, 31), Luma([0]));
@@ -345,6 +385,18 @@ mod tests {
         let (len, near_gap) = length_and_near(&d.lines, [22.5, 10.0]);
         assert!((len - 134.0).abs() < 10.0, "length {len}, {:?}", d.lines);
         assert!(!near_gap, "{:?}", d.lines);
+        // The gap's two sides are the free ends, each pointing into the gap.
+        let mut ends = d.open_ends.clone();
+        ends.sort_by(|a, b| a[0][0].total_cmp(&b[0][0]));
+        assert_eq!(ends.len(), 2, "{ends:?}");
+        assert!(
+            (ends[0][0][0] - 19.0).abs() <= 1.0 && ends[0][1][0] > 0.9,
+            "{ends:?}"
+        );
+        assert!(
+            (ends[1][0][0] - 26.0).abs() <= 1.0 && ends[1][1][0] < -0.9,
+            "{ends:?}"
+        );
         // A filled mask has no drawn lines.
         let blob = GrayImage::from_fn(40, 40, |x, y| {
             Luma([if (10..30).contains(&x) && (10..30).contains(&y) {
