@@ -597,19 +597,7 @@ pub fn refine(
         step.iter_mut().for_each(|s| *s /= 2.0);
     }
     // The final score takes the clutter of the final box.
-    let f = verify(grid, outline, best.placement, check, None);
-    if std::env::var("CG_DEBUG_REFINE").is_ok() {
-        eprintln!(
-            "refine: start s {:.3} a {:.3} -> s {:.3} a {:.3} th {:.3}, score {:.3}",
-            start.scale,
-            start.aspect,
-            f.placement.scale,
-            f.placement.aspect,
-            f.placement.theta,
-            f.score
-        );
-    }
-    f
+    verify(grid, outline, best.placement, check, None)
 }
 
 /// Symmetry support of a placement (beyond the paper, in its spirit): how much of the
