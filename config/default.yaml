@@ -83,6 +83,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   parts: 1                  # verification: outline cut into this many equal arcs, each scored alone
   part_power: 1.0           # verification: power mean of the arcs' scores (1 = mean; < 1 wants all arcs)
   strength_gamma: 0.5       # verification: a segment backs the outline by its edge strength^this
+  strength_reference: 0.9   # ... strength relative to this quantile of the frame's segment strengths (0 = absolute)
   symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points)
   vote_seeds: 24            # seeds also from this many peaks of center-point votes (Hough; 0 = none)
   vote_cell: 0.08           # vote bins: position cell, fraction of the placed model's height

@@ -323,6 +323,9 @@ pub struct DetectionParams {
     /// Verification: each segment backs the outline in proportion to its edge strength to
     /// this power (0 = every segment alike).
     pub strength_gamma: f64,
+    /// Verification: the strengths are relative to the frame's strong edges — this quantile
+    /// of its segments' strengths counts as full strength (0 = absolute strengths).
+    pub strength_reference: f64,
     /// The final score is the verification-and-walk score times `1 − w + w·symmetry`,
     /// `symmetry` being how much of the placed skeleton center points back (0 = ignored).
     pub symmetry_weight: f64,
@@ -377,6 +380,7 @@ impl Default for DetectionParams {
             parts: 1,
             part_power: 1.0,
             strength_gamma: 0.5,
+            strength_reference: 0.9,
             symmetry_weight: 0.65,
             vote_seeds: 24,
             vote_cell: 0.08,
@@ -608,6 +612,12 @@ impl Params {
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
         c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
+        c.within(
+            "detection.strength_reference",
+            d.strength_reference,
+            0.0,
+            1.0,
+        );
         c.holds(
             "detection.vote_scale_step",
             d.vote_scale_step > 1.0,

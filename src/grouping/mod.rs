@@ -184,7 +184,7 @@ impl Pipeline {
         observer.centers(&xyr);
         let index = CenterIndex::new(&cps, width, height, p.centers.index_cell);
         let grid = verify::SegmentGrid::new(&segs, width, height, p.centers.index_cell)
-            .with_strength_weights(p.detection.strength_gamma);
+            .with_strength_weights(p.detection.strength_gamma, p.detection.strength_reference);
         let fd = detect::FrameData {
             width,
             height,

@@ -153,12 +153,24 @@ impl<'a> SegmentGrid<'a> {
     }
 
     /// Weighs each segment's support by its edge strength to the power `gamma` (0: all
-    /// count alike): a strong boundary backs an outline more than faint texture does.
-    pub fn with_strength_weights(mut self, gamma: f64) -> Self {
+    /// count alike): a strong boundary backs an outline more than faint texture does. The
+    /// strength is taken relative to the frame's strong edges: the `reference` quantile of
+    /// the segments' strengths counts as full (0: strengths as they are), so that a
+    /// low-contrast image, or a Canny edge map's gradient scale, does not lower every score
+    /// of the frame against other frames.
+    pub fn with_strength_weights(mut self, gamma: f64, reference: f64) -> Self {
+        let mut s: Vec<f64> = self.segments.iter().map(|s| s.strength).collect();
+        let full = if s.is_empty() || reference <= 0.0 {
+            1.0
+        } else {
+            let k = ((s.len() - 1) as f64 * reference.min(1.0)).round() as usize;
+            *s.select_nth_unstable_by(k, f64::total_cmp).1
+        };
+        let full = if full > 0.0 { full } else { 1.0 };
         self.weights = self
             .segments
             .iter()
-            .map(|s| s.strength.clamp(0.0, 1.0).powf(gamma))
+            .map(|s| (s.strength / full).clamp(0.0, 1.0).powf(gamma))
             .collect();
         self
     }
@@ -658,6 +670,29 @@ pub(crate) fn placed_outline_segments(m: &ShapeModel, pl: &Placement) -> Vec<Seg
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn strengths_count_relative_to_the_frames_strong_edges() {
+        let seg = |x: f64, strength: f64| Segment {
+            strength,
+            ..Segment::new([x, 0.0], [x, 100.0])
+        };
+        // The same frame at two contrasts: relative weights agree, absolute ones do not.
+        let bright: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.8)).collect();
+        let faint: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.2)).collect();
+        let support = |segs: &[Segment], reference: f64| {
+            SegmentGrid::new(segs, 100, 100, 16.0)
+                .with_strength_weights(0.5, reference)
+                .point_support([30.0, 50.0], [0.0, 1.0], 4.0, 0.5)
+        };
+        assert!((support(&bright, 0.9) - 1.0).abs() < 1e-12);
+        assert!((support(&faint, 0.9) - 1.0).abs() < 1e-12);
+        assert!((support(&faint, 0.0) - 0.2f64.sqrt()).abs() < 1e-12);
+        // A faint segment among strong ones still counts less.
+        let mut mixed = bright.clone();
+        mixed[3].strength = 0.2;
+        assert!((support(&mixed, 0.9) - 0.5).abs() < 1e-12);
+    }
 
     #[test]
     fn the_outline_follows_drawn_lines_when_the_model_has_them() {
