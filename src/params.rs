@@ -340,6 +340,9 @@ pub struct DetectionParams {
     pub refine_rounds: usize,
     /// Only this many best hypotheses per model and image are refined.
     pub refine_top: usize,
+    /// The local search also starts from this much wider and this much narrower an aspect
+    /// than the seed's, the best of the three kept (1 = from the seed's aspect only).
+    pub refine_aspect: f64,
     /// The particle filter walks from this many best verified placements per model and
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
@@ -387,6 +390,7 @@ impl Default for DetectionParams {
             vote_scale_step: 1.2,
             refine_rounds: 3,
             refine_top: 6,
+            refine_aspect: 1.15,
             walk_top: 10,
             elastic_arcs: 8,
             elastic_reach: 0.06,
@@ -599,6 +603,7 @@ impl Params {
         c.non_negative("detection.elastic_reach", d.elastic_reach);
         c.at_least("detection.elastic_steps", d.elastic_steps, 1);
         c.non_negative("detection.open_end_reach", d.open_end_reach);
+        c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
         c.positive("detection.verify_tolerance", d.verify_tolerance);
         c.within(
             "detection.orientation_tolerance_deg",

@@ -287,14 +287,23 @@ pub fn hypotheses(
         .collect();
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
     // Refine the best few placements only (the local search is costly).
+    // Each from its own aspect and, when `refine_aspect` is above 1, also from that much
+    // wider and narrower: a seed's aspect is the model's, and the local search seldom
+    // walks far from it (mugs far wider than the drawn one).
+    let a = d.refine_aspect.max(1.0);
+    let aspects: &[f64] = if a > 1.0 { &[1.0, a, 1.0 / a] } else { &[1.0] };
     for (_, verdict) in placed.iter_mut().take(d.refine_top) {
-        *verdict = verify::refine(
-            fd.grid,
-            &outline,
-            verdict.placement,
-            &check,
-            d.refine_rounds,
-        );
+        let start = verdict.placement;
+        for &k in aspects {
+            let pl = Placement {
+                aspect: start.aspect * k,
+                ..start
+            };
+            let r = verify::refine(fd.grid, &outline, pl, &check, d.refine_rounds);
+            if k == 1.0 || r.score > verdict.score {
+                *verdict = r;
+            }
+        }
     }
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
     let boxes: Vec<[f64; 4]> = placed
