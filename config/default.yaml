@@ -96,5 +96,5 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
   elastic_steps: 2          # elastic verification: shifts on a grid of 2 * this + 1 offsets per axis
   elastic_link: 4           # elastic verification: neighbouring arcs' shifts differ by at most this many steps (4 = free)
-  open_end_reach: 0.3       # from a drawing's free line ends the contour follows segments on, up to this * placed height
+  open_end_reach: 0.15      # from a drawing's free line ends the contour follows segments on, up to this * placed height
   bbox_from_contour: false  # box of the grouped contour (true) or of the placed model outline (false)

@@ -396,7 +396,7 @@ impl Default for DetectionParams {
             elastic_reach: 0.06,
             elastic_steps: 2,
             elastic_link: 4,
-            open_end_reach: 0.3,
+            open_end_reach: 0.15,
             bbox_from_contour: false,
         }
     }
