@@ -43,12 +43,10 @@ pub struct ShapeModel {
     pub paths: Vec<ModelPath>,
     /// Outer contour of the shape (closed polygon), in model coordinates.
     pub outline: Vec<[f64; 2]>,
-    /// The shape's contours as polylines (model coordinates; a closed one repeats its first
-    /// point). A line drawing's own lines: every drawn part (an apple's leaf, the side of a
-    /// mug behind its handle), without the joins that closed the shape (a giraffe's legs cut
-    /// off by the drawing). A mask with holes: the outer border and each hole's. When
-    /// present, they — not `outline` — are the contour a placement is verified against;
-    /// empty for a mask without holes.
+    /// A line drawing's own lines (open polylines, model coordinates): every drawn part (an
+    /// apple's leaf, the side of a mug behind its handle), without the joins that closed the
+    /// shape (a giraffe's legs cut by the drawing's border). When present, they — not
+    /// `outline` — are the contour a placement is verified against. Empty for a mask.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub lines: Vec<Vec<[f64; 2]>>,
     /// Where the drawing stops short of closing the object: its free line ends, each as
@@ -104,29 +102,11 @@ pub fn build_with_skeleton(
             ModelPath { points }
         })
         .collect();
-    let simplify = |border: &[skeleton::contour::Px]| -> Vec<[f64; 2]> {
-        skeleton::contour::simplify_outline(border, params.outline_tolerance, 0.5)
+    let outline =
+        skeleton::contour::simplify_outline(&skel.borders.outer, params.outline_tolerance, 0.5)
             .into_iter()
             .map(|q| skel.to_model(q))
-            .collect()
-    };
-    let outline: Vec<[f64; 2]> = simplify(&skel.borders.outer);
-    // A shape with holes (a mug's handle) has their borders as contours too: the outer
-    // border and each hole's, as closed polylines.
-    let lines = if skel.borders.holes.is_empty() {
-        Vec::new()
-    } else {
-        let closed = |mut l: Vec<[f64; 2]>| {
-            if let Some(&first) = l.first() {
-                l.push(first);
-            }
-            l
-        };
-        std::iter::once(closed(outline.clone()))
-            .chain(skel.borders.holes.iter().map(|h| closed(simplify(h))))
-            .filter(|l| l.len() >= 4)
-            .collect()
-    };
+            .collect();
     let (width, height) = skel.bbox_size();
     let mut notes = skel.notes.clone();
     notes.push(format!(
@@ -147,7 +127,7 @@ pub fn build_with_skeleton(
         height,
         paths,
         outline,
-        lines,
+        lines: Vec::new(),
         open_ends: Vec::new(),
         notes,
     };
