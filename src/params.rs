@@ -343,6 +343,9 @@ pub struct DetectionParams {
     /// The local search also starts from this much wider and this much narrower an aspect
     /// than the seed's, the best of the three kept (1 = from the seed's aspect only).
     pub refine_aspect: f64,
+    /// Largest aspect of a refined placement (x scaled by `s a`, y by `s / a`), and `1 /
+    /// this` the smallest: the width/height ratio may change by up to this squared.
+    pub max_aspect: f64,
     /// The particle filter walks from this many best verified placements per model and
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
@@ -391,6 +394,7 @@ impl Default for DetectionParams {
             refine_rounds: 3,
             refine_top: 6,
             refine_aspect: 1.15,
+            max_aspect: 1.25,
             walk_top: 10,
             elastic_arcs: 8,
             elastic_reach: 0.06,
@@ -604,6 +608,7 @@ impl Params {
         c.at_least("detection.elastic_steps", d.elastic_steps, 1);
         c.non_negative("detection.open_end_reach", d.open_end_reach);
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
+        c.within("detection.max_aspect", d.max_aspect, 1.0, 4.0);
         c.positive("detection.verify_tolerance", d.verify_tolerance);
         c.within(
             "detection.orientation_tolerance_deg",

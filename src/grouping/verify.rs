@@ -224,6 +224,9 @@ pub struct Check {
     pub power: f64,
     /// Largest rotation of a placement (radians).
     pub max_rot: f64,
+    /// Largest aspect `a` of a placement (and smallest `1 / a`): `x` scaled by `s a`, `y` by
+    /// `s / a`.
+    pub max_aspect: f64,
 }
 
 impl Check {
@@ -236,6 +239,7 @@ impl Check {
             parts: d.parts.max(1),
             power: d.part_power,
             max_rot: p.filter.max_rotation_deg.to_radians(),
+            max_aspect: d.max_aspect,
         }
     }
 }
@@ -595,7 +599,10 @@ pub fn refine(
                             pl.scale =
                                 (pl.scale * d.exp()).clamp(start.scale / 1.5, start.scale * 1.5)
                         }
-                        3 => pl.aspect = (pl.aspect * d.exp()).clamp(0.7, 1.4),
+                        3 => {
+                            pl.aspect = (pl.aspect * d.exp())
+                                .clamp(1.0 / check.max_aspect, check.max_aspect)
+                        }
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
                     let v = verify(grid, outline, pl, check, clutter);
