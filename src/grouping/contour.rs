@@ -7,7 +7,9 @@
 //! (within twice the verification tolerance, orientation matching); a segment the walk did not
 //! visit joins when it lies along the outline within the tolerance. The outline is taken as
 //! the elastic verification bent it (each arc at its best shift). The contour is ordered
-//! along the outline.
+//! along the outline. Where a line drawing stops short of closing the object (its free line
+//! ends: a giraffe's legs cut off), the contour is followed on along the image's segments
+//! (`follow`), and the box takes them in.
 
 use super::Detection;
 use super::detect::FrameData;
@@ -198,18 +200,13 @@ pub fn detection(
         let ends: Vec<[f64; 2]> = segments.iter().flat_map(|s| [s.a, s.b]).collect();
         bbox_of(&ends)
     } else {
-        let mut b = ob;
-        for s in beyond.iter().map(|&s| &fd.segments[s]) {
-            for e in [s.a, s.b] {
-                b = [
-                    b[0].min(e[0]),
-                    b[1].min(e[1]),
-                    b[2].max(e[0]),
-                    b[3].max(e[1]),
-                ];
-            }
-        }
-        b
+        let mut ends = vec![[ob[0], ob[1]], [ob[2], ob[3]]];
+        ends.extend(
+            beyond
+                .iter()
+                .flat_map(|&s| [fd.segments[s].a, fd.segments[s].b]),
+        );
+        bbox_of(&ends)
     };
     // A box reaches no farther than the image: the object's part outside is not seen.
     let (w, h) = (fd.width as f64, fd.height as f64);
