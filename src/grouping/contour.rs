@@ -117,9 +117,9 @@ pub fn detection(
     score: f64,
     p: &Params,
 ) -> Detection {
-    let (pts, tans) = outline.place(&verdict.placement);
+    let (rigid, tans) = outline.place(&verdict.placement);
     // The outline as the elastic fit bends it: each arc where the edges back it best.
-    let pts = fit.deform(&pts);
+    let pts = fit.deform(&rigid);
     let ob = bbox_of(&pts);
     let tau = (p.detection.verify_tolerance * (ob[2] - ob[0]).hypot(ob[3] - ob[1])).max(1.5);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
@@ -161,7 +161,6 @@ pub fn detection(
     chosen.sort_unstable();
     let mut segments: Vec<Segment> = chosen.iter().map(|&(_, s)| fd.segments[s]).collect();
     // Where the drawing cut the object off, its contour goes on along the image's segments.
-    let (rigid, _) = outline.place(&verdict.placement);
     let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
     let mut beyond: Vec<usize> = Vec::new();
     for [at, dir] in &model.open_ends {
@@ -241,40 +240,15 @@ mod tests {
         ];
         let grid = SegmentGrid::new(&segs, 200, 200, 16.0);
         let sin_tol = 30f64.to_radians().sin();
-        let got = follow(
-            &grid,
-            &segs,
-            [100.0, 50.0],
-            [0.0, 1.0],
-            4.0,
-            sin_tol,
-            70.0,
-            &[],
-        );
-        assert_eq!(got, vec![0, 1]);
+        let from_end = |dir: [f64; 2], used: &[usize]| {
+            follow(&grid, &segs, [100.0, 50.0], dir, 4.0, sin_tol, 70.0, used)
+        };
+        assert_eq!(from_end([0.0, 1.0], &[]), vec![0, 1]);
         // Already grouped segments are not taken again; nothing else starts there.
-        let got = follow(
-            &grid,
-            &segs,
-            [100.0, 50.0],
-            [0.0, 1.0],
-            4.0,
-            sin_tol,
-            70.0,
-            &[0],
-        );
+        let got = from_end([0.0, 1.0], &[0]);
         assert!(got.is_empty(), "{got:?}");
         // Pointing the other way: nothing ahead.
-        let got = follow(
-            &grid,
-            &segs,
-            [100.0, 50.0],
-            [0.0, -1.0],
-            4.0,
-            sin_tol,
-            70.0,
-            &[],
-        );
+        let got = from_end([0.0, -1.0], &[]);
         assert!(got.is_empty(), "{got:?}");
     }
 }

@@ -48,9 +48,8 @@ impl Outline {
     /// (`model.lines`, open polylines) when it has them, else the closed polygon
     /// `model.outline`.
     pub fn of(model: &ShapeModel, n: usize) -> Self {
-        let closed = [model.outline.clone()];
         let (curves, is_closed): (&[Vec<[f64; 2]>], bool) = if model.lines.is_empty() {
-            (&closed, true)
+            (std::slice::from_ref(&model.outline), true)
         } else {
             (&model.lines, false)
         };

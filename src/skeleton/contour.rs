@@ -139,6 +139,37 @@ fn dedup_closed(mut pts: Vec<Px>) -> Vec<Px> {
     pts
 }
 
+/// Douglas-Peucker simplification of a closed curve (its first point not repeated at the
+/// end) to `tolerance` pixels: split where farthest from `curve[0]`, and both halves
+/// simplified as open chains (Douglas-Peucker needs distinct ends). The vertices, `curve[0]`
+/// first and not repeated.
+pub fn simplify_loop(
+    curve: &[imageproc::point::Point<f64>],
+    tolerance: f64,
+) -> Vec<imageproc::point::Point<f64>> {
+    if curve.len() < 3 {
+        return curve.to_vec();
+    }
+    let far = (0..curve.len())
+        .max_by(|&a, &b| {
+            let d = |i: usize| (curve[i].x - curve[0].x).hypot(curve[i].y - curve[0].y);
+            d(a).total_cmp(&d(b))
+        })
+        .expect("at least three points");
+    let mut closed = curve.to_vec();
+    closed.push(curve[0]);
+    let eps = tolerance.max(1e-6);
+    let mut simple = imageproc::geometry::approximate_polygon_dp(&closed[..=far], eps, false);
+    simple.pop();
+    simple.extend(imageproc::geometry::approximate_polygon_dp(
+        &closed[far..],
+        eps,
+        false,
+    ));
+    simple.pop();
+    simple
+}
+
 /// Douglas-Peucker simplification of a closed chain to `tolerance` pixels, each vertex then
 /// moved `offset` pixels outward along its normal (border pixels' centers lie half a pixel
 /// inside the shape's true boundary). `outer` must have positive [`oriented_area2`].
@@ -159,27 +190,12 @@ pub fn simplify_outline(outer: &[Px], tolerance: f64, offset: f64) -> Vec<[f64; 
             d(a).total_cmp(&d(b)).then(b.cmp(&a))
         })
         .expect("at least three points");
-    let mut curve: Vec<Point<f64>> = outer[start..]
+    let curve: Vec<Point<f64>> = outer[start..]
         .iter()
         .chain(&outer[..start])
         .map(|p| Point::new(p.0 as f64, p.1 as f64))
         .collect();
-    let far = (0..curve.len())
-        .max_by(|&a, &b| {
-            let d = |i: usize| (curve[i].x - curve[0].x).hypot(curve[i].y - curve[0].y);
-            d(a).total_cmp(&d(b))
-        })
-        .expect("at least three points");
-    curve.push(curve[0]);
-    let eps = tolerance.max(1e-6);
-    let mut simple = imageproc::geometry::approximate_polygon_dp(&curve[..=far], eps, false);
-    simple.pop();
-    simple.extend(imageproc::geometry::approximate_polygon_dp(
-        &curve[far..],
-        eps,
-        false,
-    ));
-    simple.pop();
+    let simple = simplify_loop(&curve, tolerance);
     let n = simple.len();
     if n < 3 {
         return simple.iter().map(|p| [p.x, p.y]).collect();

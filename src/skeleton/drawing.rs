@@ -195,25 +195,13 @@ fn trace_lines(
             if returns {
                 curve.pop();
             }
-            let eps = tolerance.max(1e-6);
-            let dp =
-                |part: &[Point<f64>]| imageproc::geometry::approximate_polygon_dp(part, eps, false);
             let simple = if (c.closed || returns) && curve.len() > 2 {
-                // A loop: simplified as two open halves, split where farthest from its start
-                // (Douglas-Peucker needs distinct ends).
-                let far = (1..curve.len())
-                    .max_by(|&a, &b| {
-                        let d = |i: usize| (curve[i].x - curve[0].x).hypot(curve[i].y - curve[0].y);
-                        d(a).total_cmp(&d(b))
-                    })
-                    .unwrap_or(1);
-                let mut second: Vec<Point<f64>> = curve[far..].to_vec();
-                second.push(curve[0]);
-                let mut out = dp(&curve[..=far]);
-                out.extend(dp(&second).into_iter().skip(1));
-                out
+                // A loop: closed again after its start.
+                let mut simple = super::contour::simplify_loop(&curve, tolerance);
+                simple.push(curve[0]);
+                simple
             } else {
-                dp(&curve)
+                imageproc::geometry::approximate_polygon_dp(&curve, tolerance.max(1e-6), false)
             };
             simple.into_iter().map(|q| [q.x, q.y]).collect::<Vec<_>>()
         })
