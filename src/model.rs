@@ -54,6 +54,12 @@ pub struct ShapeModel {
     /// the image's segments on from there (a giraffe's legs below the drawing).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub open_ends: Vec<[[f64; 2]; 2]>,
+    /// Borders of a mask's holes (closed polygons, model coordinates): the rest of the
+    /// object's contour (a mug handle's inner side). Placements are verified against the
+    /// outer border alone; the grouped contour also takes the segments along these (Sect. 3,
+    /// step 4). Empty for a line drawing, whose `lines` hold every drawn part.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes: Vec<Vec<[f64; 2]>>,
     /// What was done to the input (gaps closed, parts chosen, ...).
     pub notes: Vec<String>,
 }
@@ -107,6 +113,17 @@ pub fn build_with_skeleton(
             .into_iter()
             .map(|q| skel.to_model(q))
             .collect();
+    let holes = skel
+        .borders
+        .holes
+        .iter()
+        .map(|h| {
+            skeleton::contour::simplify_outline(h, params.outline_tolerance, 0.0)
+                .into_iter()
+                .map(|q| skel.to_model(q))
+                .collect()
+        })
+        .collect();
     let (width, height) = skel.bbox_size();
     let mut notes = skel.notes.clone();
     notes.push(format!(
@@ -129,6 +146,7 @@ pub fn build_with_skeleton(
         outline,
         lines: Vec::new(),
         open_ends: Vec::new(),
+        holes,
         notes,
     };
     Ok((model, skel))
@@ -174,6 +192,10 @@ pub fn build_image_with_skeleton(
         .iter()
         .map(|[q, d]| [skel.to_model([q[0] - ox, q[1] - oy]), *d])
         .collect();
+    if !model.lines.is_empty() {
+        // The drawn lines already hold the holes' sides.
+        model.holes.clear();
+    }
     Ok((model, skel))
 }
 
@@ -280,6 +302,7 @@ mod tests {
             outline: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 40.0], [0.0, 40.0]],
             lines: Vec::new(),
             open_ends: Vec::new(),
+            holes: Vec::new(),
             notes: vec![],
         }
     }
@@ -293,5 +316,32 @@ mod tests {
         let err = ShapeModel::from_json(&wrong, "t").unwrap_err().to_string();
         assert!(err.contains("format_version 99"), "{err}");
         assert!(ShapeModel::from_json("{", "t").is_err());
+    }
+
+    #[test]
+    fn a_mask_keeps_its_hole_borders_inside_the_outline() {
+        let m = build_builtin("mug", &ModelParams::default()).unwrap();
+        assert_eq!(m.holes.len(), 1, "the handle's hole");
+        let hole = &m.holes[0];
+        assert!(hole.len() >= 3);
+        let xs = |p: &[[f64; 2]]| {
+            p.iter()
+                .map(|q| q[0])
+                .fold([f64::MAX, f64::MIN], |b, x| [b[0].min(x), b[1].max(x)])
+        };
+        let (h, o) = (xs(hole), xs(&m.outline));
+        // On the handle's side, within the outline, and a small part of the width.
+        assert!(
+            h[0] > o[0] + 0.5 * (o[1] - o[0]) && h[1] < o[1],
+            "{h:?} in {o:?}"
+        );
+        assert!(h[1] - h[0] < 0.3 * (o[1] - o[0]));
+        // A bottle has none.
+        assert!(
+            build_builtin("bottle", &ModelParams::default())
+                .unwrap()
+                .holes
+                .is_empty()
+        );
     }
 }

@@ -114,7 +114,6 @@ fn bottle_found_at_scales_half_to_double_anywhere() {
 }
 
 #[test]
-#[ignore = "KNOWN FAILURE: the synthetic mug is found but its contour recall is 0.76 (< 0.8); run with --ignored"]
 fn every_builtin_shape_is_found() {
     for shape in ["mug", "swan", "apple"] {
         let sc = scene(shape, 320, 240, [170.0, 120.0], 130.0, |_| {});

@@ -7,7 +7,8 @@
 //! (within twice the verification tolerance, orientation matching); a segment the walk did not
 //! visit joins when it lies along the outline within the tolerance. The outline is taken as
 //! the elastic verification bent it (each arc at its best shift). The contour is ordered
-//! along the outline. Where a line drawing stops short of closing the object (its free line
+//! along the outline; the segments along a mask's hole borders (a mug handle's inner side)
+//! follow. Where a line drawing stops short of closing the object (its free line
 //! ends: a giraffe's legs cut off), the contour is followed on along the image's segments
 //! (`follow`), and the box takes them in.
 
@@ -105,6 +106,60 @@ fn follow(
     out
 }
 
+/// The segments not in `taken` that lie along the placed curve `pts` (unit tangents
+/// `tans`) within `tau`: `(curve index of the segment's middle, segment)`.
+fn along_curve(
+    fd: &FrameData<'_>,
+    pts: &[[f64; 2]],
+    tans: &[[f64; 2]],
+    tau: f64,
+    sin_tol: f64,
+    taken: &[(usize, usize)],
+) -> Vec<(usize, usize)> {
+    let mut near: Vec<usize> = Vec::new();
+    for q in pts {
+        fd.grid.near(*q, tau, |s| near.push(s));
+    }
+    near.sort_unstable();
+    near.dedup();
+    near.into_iter()
+        .filter(|s| !taken.iter().any(|&(_, c)| c == *s))
+        .filter_map(|s| along_outline(&fd.segments[s], pts, tans, tau, sin_tol).map(|i| (i, s)))
+        .collect()
+}
+
+/// Index of the point of `pts` nearest to `q` (0 when `pts` is empty).
+fn nearest(pts: &[[f64; 2]], q: [f64; 2]) -> usize {
+    (0..pts.len())
+        .min_by(|&a, &b| {
+            let d = |k: usize| (pts[k][0] - q[0]).hypot(pts[k][1] - q[1]);
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap_or(0)
+}
+
+/// Points every `step` (at most) along a closed polygon, with the unit direction of the
+/// edge each lies on.
+fn densify_closed(poly: &[[f64; 2]], step: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let (mut pts, mut tans) = (Vec::new(), Vec::new());
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l = dx.hypot(dy);
+        if l < 1e-12 {
+            continue;
+        }
+        let k = (l / step.max(1e-9)).ceil() as usize;
+        for j in 0..k {
+            let u = j as f64 / k as f64;
+            pts.push([a[0] + u * dx, a[1] + u * dy]);
+            tans.push([dx / l, dy / l]);
+        }
+    }
+    (pts, tans)
+}
+
 /// Builds the detection of one hypothesis.
 #[allow(clippy::too_many_arguments)]
 pub fn detection(
@@ -144,38 +199,44 @@ pub fn detection(
             chosen.push((i, s));
         }
     }
-    let mut nearby: Vec<usize> = Vec::new();
-    for q in &pts {
-        fd.grid.near(*q, tau, |s| nearby.push(s));
-    }
-    nearby.sort_unstable();
-    nearby.dedup();
-    for s in nearby {
-        if chosen.iter().any(|&(_, c)| c == s) {
-            continue;
-        }
-        if let Some(i) = along_outline(&fd.segments[s], &pts, &tans, tau, sin_tol) {
-            chosen.push((i, s));
-        }
-    }
+    let more = along_curve(fd, &pts, &tans, tau, sin_tol, &chosen);
+    chosen.extend(more);
     chosen.sort_unstable();
+    // The borders of the shape's holes (a mug handle's inner side), each point moved with
+    // the arc of the outline point nearest to it: their segments follow the outer contour's.
+    let shifted = |q: [f64; 2]| {
+        let i = nearest(&rigid, q);
+        [
+            q[0] + pts[i][0] - rigid[i][0],
+            q[1] + pts[i][1] - rigid[i][1],
+        ]
+    };
+    let step = model.height / rigid.len().max(1) as f64;
+    for hole in &model.holes {
+        let (hp, ht) = densify_closed(hole, step);
+        let hp: Vec<[f64; 2]> = hp
+            .iter()
+            .map(|&q| shifted(verdict.placement.apply(q)))
+            .collect();
+        let ht: Vec<[f64; 2]> = ht
+            .iter()
+            .map(|&t| {
+                let v = verdict.placement.apply_vec(t);
+                let l = v[0].hypot(v[1]).max(1e-12);
+                [v[0] / l, v[1] / l]
+            })
+            .collect();
+        let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, &chosen);
+        inner.sort_unstable();
+        chosen.extend(inner);
+    }
     let mut segments: Vec<Segment> = chosen.iter().map(|&(_, s)| fd.segments[s]).collect();
     // Where the drawing cut the object off, its contour goes on along the image's segments.
     let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
     let mut beyond: Vec<usize> = Vec::new();
     for [at, dir] in &model.open_ends {
-        let q = verdict.placement.apply(*at);
         // The end moves with the arc of the outline point nearest to it.
-        let Some(i) = (0..rigid.len()).min_by(|&a, &b| {
-            let d = |k: usize| (rigid[k][0] - q[0]).hypot(rigid[k][1] - q[1]);
-            d(a).total_cmp(&d(b))
-        }) else {
-            continue;
-        };
-        let q = [
-            q[0] + pts[i][0] - rigid[i][0],
-            q[1] + pts[i][1] - rigid[i][1],
-        ];
+        let q = shifted(verdict.placement.apply(*at));
         let v = verdict.placement.apply_vec(*dir);
         let l = v[0].hypot(v[1]).max(1e-12);
         let used: Vec<usize> = chosen
