@@ -129,28 +129,41 @@ fn distractors_between_the_sides() {
     assert_grouped("bottle", &sc, "bottle with 6 distractor lines");
 }
 
+/// Ten scenes of a bottle with 30% of its outline faded (the ground behind that arc takes
+/// the bottle's tone): it must be found (IoU >= 0.5) and its visible contour grouped
+/// (precision >= 0.9, recall >= 0.8 of the visible outline) in at least 8.
 #[test]
-#[ignore = "KNOWN FAILURE: with 30% of the outline faded the bottle is not found; run with --ignored"]
+#[ignore = "KNOWN FAILURE: with 30% of the outline faded the bottle is found in 7 of 10 scenes and grouped in 5; run with --ignored"]
 fn thirty_percent_of_the_outline_missing() {
-    let sc = scene("bottle", 320, 240, [150.0, 120.0], 150.0, |s| {
-        s.outline_gap = 0.3
-    });
-    let dets = detect("bottle", &sc);
-    let truth = sc.truth.objects[0].bbox;
-    let best = dets.first().expect("a detection");
+    let mut report = Vec::new();
+    let mut grouped = 0;
+    for seed in 11..21 {
+        let sc = scene("bottle", 320, 240, [150.0, 120.0], 150.0, |s| {
+            s.outline_gap = 0.3;
+            s.seed = seed;
+        });
+        let t = &sc.truth.objects[0];
+        let faded = 1.0 - t.visible_outline_pixels as f64 / t.outline_pixels as f64;
+        assert!((faded - 0.3).abs() < 0.02, "seed {seed}: {faded:.3} faded");
+        let dets = detect("bottle", &sc);
+        let Some(best) = dets.first() else {
+            report.push(format!("seed {seed}: no detection"));
+            continue;
+        };
+        let o = iou(&best.bbox, &t.bbox);
+        // Recall against the visible part of the outline (the faded arc has no edges).
+        let (p, r) = boundary_pr(best, &sc.outlines[0], t.bbox);
+        let r_visible = r * t.outline_pixels as f64 / t.visible_outline_pixels.max(1) as f64;
+        let ok = o >= 0.5 && p >= 0.9 && r_visible >= 0.8;
+        grouped += ok as usize;
+        report.push(format!(
+            "seed {seed}: IoU {o:.2}, precision {p:.2}, recall {r_visible:.2} of the visible outline"
+        ));
+    }
     assert!(
-        iou(&best.bbox, &truth) >= 0.5,
-        "{:?} vs {truth:?}",
-        best.bbox
-    );
-    // Recall against the visible part of the outline (the faded 30% has no edges).
-    let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
-    let t = &sc.truth.objects[0];
-    let r_visible = r * t.outline_pixels as f64 / t.visible_outline_pixels.max(1) as f64;
-    assert!(p >= 0.9, "precision {p:.2}");
-    assert!(
-        r_visible >= 0.8,
-        "recall {r_visible:.2} of the visible outline ({r:.2} of all)"
+        grouped >= 8,
+        "grouped in {grouped} of 10:\n{}",
+        report.join("\n")
     );
 }
 

@@ -309,50 +309,113 @@ fn draw_object(
         local_bg + contrast
     };
     let shade = rng.random_range(-0.15..0.15) * contrast; // gentle shading across the object
-    let gap_start = rng.random_range(0.0..std::f64::consts::TAU);
-    let gap = spec.outline_gap.clamp(0.0, 1.0) * std::f64::consts::TAU;
-    let in_gap = |x: f64, y: f64| -> bool {
-        if gap <= 0.0 {
-            return false;
-        }
-        let a = (y - p.center[1]).atan2(x - p.center[0]);
-        (a - gap_start).rem_euclid(std::f64::consts::TAU) < gap
-    };
     let reach = p.height * 0.8;
     let x0 = ((p.center[0] - reach).floor().max(0.0)) as u32;
     let y0 = ((p.center[1] - reach).floor().max(0.0)) as u32;
     let x1 = ((p.center[0] + reach).ceil().min(w as f64 - 1.0)).max(0.0) as u32;
     let y1 = ((p.center[1] + reach).ceil().min(h as f64 - 1.0)).max(0.0) as u32;
     let mut mask = GrayImage::new(w, h);
-    let mut visible = vec![true; (w * h) as usize];
+    let mut cover = vec![0.0f64; (w * h) as usize];
     for y in y0..=y1 {
         for x in x0..=x1 {
             let (xf, yf) = (x as f64, y as f64);
-            let mut cover = 0.0;
+            let i = (y * w + x) as usize;
             for sy in [-1.0 / 3.0, 0.0, 1.0 / 3.0] {
                 for sx in [-1.0 / 3.0, 0.0, 1.0 / 3.0] {
                     if shape.contains(to_unit(p, xf + sx, yf + sy)) {
-                        cover += 1.0 / 9.0;
+                        cover[i] += 1.0 / 9.0;
                     }
                 }
             }
             if shape.contains(to_unit(p, xf, yf)) {
                 mask.put_pixel(x, y, Luma([255]));
             }
-            if cover <= 0.0 {
-                continue;
+        }
+    }
+    // The faded arc: seen from the object's center, the directions from `gap_start` on
+    // that hold the `outline_gap` share of the border pixels; `along` is 1 inside it, 0
+    // outside, easing over `RAMP` radians about each end (0.5 at the ends).
+    const RAMP: f64 = 0.25;
+    let tau = std::f64::consts::TAU;
+    let gap_start = rng.random_range(0.0..tau);
+    let angle_of =
+        |x: f64, y: f64| ((y - p.center[1]).atan2(x - p.center[0]) - gap_start).rem_euclid(tau);
+    let gap = if spec.outline_gap > 0.0 {
+        let inside = |x: i64, y: i64| {
+            x >= 0
+                && y >= 0
+                && x < w as i64
+                && y < h as i64
+                && mask.get_pixel(x as u32, y as u32).0[0] > 0
+        };
+        let mut border: Vec<f64> = Vec::new();
+        for y in y0 as i64..=y1 as i64 {
+            for x in x0 as i64..=x1 as i64 {
+                if inside(x, y)
+                    && [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                        .iter()
+                        .any(|(dx, dy)| !inside(x + dx, y + dy))
+                {
+                    border.push(angle_of(x as f64, y as f64));
+                }
             }
+        }
+        border.sort_by(f64::total_cmp);
+        let k = (spec.outline_gap.min(1.0) * border.len() as f64).round() as usize;
+        match k {
+            0 => 0.0,
+            k if k >= border.len() => tau,
+            k => 0.5 * (border[k - 1] + border[k]),
+        }
+    } else {
+        0.0
+    };
+    let along = |x: f64, y: f64| -> f64 {
+        if gap <= 0.0 {
+            return 0.0;
+        }
+        // Signed angle into the arc (negative before its start or past its end).
+        let u = (angle_of(x, y) + RAMP).rem_euclid(tau) - RAMP;
+        let d = u.min(gap - u);
+        if d <= -RAMP {
+            return 0.0;
+        }
+        smoothstep(0.5 + d / (2.0 * RAMP))
+    };
+    // Along the faded arc the outline is lost the way it is in a photograph: the ground
+    // behind the object takes the object's own tone, easing back to the ground's over
+    // `band` pixels outside it, so no edge is drawn where the outline was (and none of the
+    // fade's own: its ramps are gentle).
+    let near_object = (gap > 0.0)
+        .then(|| imageproc::distance_transform::euclidean_squared_distance_transform(&mask));
+    let band = (0.25 * p.height).max(8.0);
+    let mut visible = vec![true; (w * h) as usize];
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let (xf, yf) = (x as f64, y as f64);
             let i = (y * w + x) as usize;
-            let u = to_unit(p, xf, yf);
-            let mut value = level + shade * u[0] * 2.0;
-            if in_gap(xf, yf) {
-                value = bg.at(xf, yf);
-                visible[i] = false;
+            let value = level + shade * to_unit(p, xf, yf)[0] * 2.0;
+            if let Some(dt) = &near_object {
+                let d = dt.get_pixel(x, y).0[0].sqrt();
+                let fade = along(xf, yf) * (1.0 - smoothstep(d / band));
+                if fade > 0.0 {
+                    canvas[i] = canvas[i] * (1.0 - fade) + value * fade;
+                }
+                visible[i] = along(xf, yf) < 0.5;
             }
-            canvas[i] = canvas[i] * (1.0 - cover) + value * cover;
+            let c = cover[i];
+            if c > 0.0 {
+                canvas[i] = canvas[i] * (1.0 - c) + value * c;
+            }
         }
     }
     (mask, visible)
+}
+
+/// `3u² − 2u³` on `u` clamped to 0..1.
+fn smoothstep(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
 }
 
 fn draw_segment(canvas: &mut [f64], w: u32, h: u32, a: [f64; 2], b: [f64; 2], half: f64, v: f64) {
@@ -633,9 +696,45 @@ mod tests {
         let scene = render(&s).unwrap();
         let t = &scene.truth.objects[0];
         let visible = t.visible_outline_pixels as f64 / t.outline_pixels as f64;
+        // The faded arc holds 30% of the border pixels.
+        assert!((visible - 0.7).abs() < 0.03, "visible fraction {visible}");
+        // The outline's edge is gone there (its gradient below a third of the unfaded
+        // scene's) and no other edge is drawn in its place: no more pixels anywhere have a
+        // strong gradient than without the fade.
+        s.noise_sigma = 0.0;
+        let faded = render(&s).unwrap();
+        s.outline_gap = 0.0;
+        let whole = render(&s).unwrap();
+        let grad = |img: &GrayImage, x: u32, y: u32| {
+            let v = |x: u32, y: u32| img.get_pixel(x, y).0[0] as f64;
+            let gx = v(x + 1, y) - v(x - 1, y);
+            let gy = v(x, y + 1) - v(x, y - 1);
+            gx.hypot(gy)
+        };
+        let (mut lost, mut n) = (0, 0);
+        for (x, y, p) in whole.outlines[0].enumerate_pixels() {
+            if p.0[0] > 0 {
+                n += 1;
+                lost += (grad(&faded.image, x, y) < 0.3 * grad(&whole.image, x, y)) as usize;
+            }
+        }
+        let share = lost as f64 / n as f64;
         assert!(
-            visible > 0.5 && visible < 0.85,
-            "visible fraction {visible}"
+            (share - 0.3).abs() < 0.07,
+            "{share:.2} of the outline lost its edge"
+        );
+        let strong = |img: &GrayImage| {
+            let (w, h) = img.dimensions();
+            (1..h - 1)
+                .flat_map(|y| (1..w - 1).map(move |x| (x, y)))
+                .filter(|&(x, y)| grad(img, x, y) > 40.0)
+                .count()
+        };
+        assert!(
+            strong(&faded.image) <= strong(&whole.image),
+            "{} strong-gradient pixels with the fade, {} without",
+            strong(&faded.image),
+            strong(&whole.image)
         );
     }
 
