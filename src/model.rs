@@ -264,6 +264,37 @@ impl ShapeModel {
         Ok(model)
     }
 
+    /// The shape seen from its other side: every coordinate mirrored about the vertical
+    /// axis through the middle of its box (`x -> width - x`), paths in the same order. A
+    /// mug whose handle points left, a swan swimming the other way.
+    pub fn mirrored(&self) -> ShapeModel {
+        let w = self.width;
+        let flip = |q: [f64; 2]| [w - q[0], q[1]];
+        let flip_all = |v: &[[f64; 2]]| v.iter().map(|&q| flip(q)).collect::<Vec<_>>();
+        ShapeModel {
+            paths: self
+                .paths
+                .iter()
+                .map(|p| ModelPath {
+                    points: p
+                        .points
+                        .iter()
+                        .map(|q| PathPoint { x: w - q.x, ..*q })
+                        .collect(),
+                })
+                .collect(),
+            outline: flip_all(&self.outline),
+            lines: self.lines.iter().map(|l| flip_all(l)).collect(),
+            open_ends: self
+                .open_ends
+                .iter()
+                .map(|[q, d]| [flip(*q), [-d[0], d[1]]])
+                .collect(),
+            holes: self.holes.iter().map(|h| flip_all(h)).collect(),
+            ..self.clone()
+        }
+    }
+
     /// Writes the model as pretty JSON.
     pub fn save(&self, path: &std::path::Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).map_err(|e| Error::Model {
@@ -316,6 +347,28 @@ mod tests {
         let err = ShapeModel::from_json(&wrong, "t").unwrap_err().to_string();
         assert!(err.contains("format_version 99"), "{err}");
         assert!(ShapeModel::from_json("{", "t").is_err());
+    }
+
+    #[test]
+    fn the_mirrored_shape_has_its_handle_on_the_other_side() {
+        let m = build_builtin("mug", &ModelParams::default()).unwrap();
+        let f = m.mirrored();
+        // Mirrored twice is the shape itself (up to rounding).
+        let ff = f.mirrored();
+        let close = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(p, q)| (p[0] - q[0]).abs() < 1e-9 && p[1] == q[1])
+        };
+        assert!(close(&ff.outline, &m.outline) && close(&ff.holes[0], &m.holes[0]));
+        let mean_x = |p: &[[f64; 2]]| p.iter().map(|q| q[0]).sum::<f64>() / p.len() as f64;
+        // The hole (in the handle) moves from the right half to the left.
+        assert!(mean_x(&m.holes[0]) > m.width / 2.0 && mean_x(&f.holes[0]) < f.width / 2.0);
+        assert!((mean_x(&m.holes[0]) + mean_x(&f.holes[0]) - m.width).abs() < 1e-9);
+        // Radii and the paths' order stay.
+        assert_eq!(f.paths[0].points[3].r, m.paths[0].points[3].r);
+        assert_eq!(f.paths[0].points[3].x, m.width - m.paths[0].points[3].x);
     }
 
     #[test]

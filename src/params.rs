@@ -329,6 +329,9 @@ pub struct DetectionParams {
     /// The final score is the verification-and-walk score times `1 − w + w·symmetry`,
     /// `symmetry` being how much of the placed skeleton center points back (0 = ignored).
     pub symmetry_weight: f64,
+    /// Also search each model seen from its other side ([`crate::model::ShapeModel::mirrored`]):
+    /// its hypotheses compete with the model's own in non-maximum suppression.
+    pub mirror: bool,
     /// Seeds also taken from the strongest placements the center points vote for
     /// (generalised Hough transform over the skeleton paths; 0 = none).
     pub vote_seeds: usize,
@@ -388,6 +391,7 @@ impl Default for DetectionParams {
             strength_gamma: 0.5,
             strength_reference: 0.9,
             symmetry_weight: 0.65,
+            mirror: false,
             vote_seeds: 24,
             vote_cell: 0.08,
             vote_scale_step: 1.2,

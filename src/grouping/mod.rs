@@ -201,7 +201,13 @@ impl Pipeline {
         let mut steps = 0;
         for (mi, model) in self.models.iter().enumerate() {
             let mut rng = ChaCha8Rng::seed_from_u64(p.seed.wrapping_add(mi as u64));
-            let hyps = detect::hypotheses(&fd, model, p, &mut rng, observer, &mut steps);
+            let mut hyps = detect::hypotheses(&fd, model, p, &mut rng, observer, &mut steps);
+            if p.detection.mirror {
+                let m = model.mirrored();
+                hyps.extend(detect::hypotheses(
+                    &fd, &m, p, &mut rng, observer, &mut steps,
+                ));
+            }
             let dets = hyps.into_iter().map(|h| h.detection).collect();
             detections.extend(detect::suppress(dets, p));
         }
