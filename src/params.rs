@@ -332,6 +332,10 @@ pub struct DetectionParams {
     /// Also search each model seen from its other side ([`crate::model::ShapeModel::mirrored`]):
     /// its hypotheses compete with the model's own in non-maximum suppression.
     pub mirror: bool,
+    /// Each center point also seeds an upright placement (rotation 0), besides the
+    /// rotations its axis implies: a round part's axis (an apple's body) says little about
+    /// the object's rotation, and a camera mostly sees objects upright.
+    pub upright_seeds: bool,
     /// Seeds also taken from the strongest placements the center points vote for
     /// (generalised Hough transform over the skeleton paths; 0 = none).
     pub vote_seeds: usize,
@@ -392,6 +396,7 @@ impl Default for DetectionParams {
             strength_reference: 0.9,
             symmetry_weight: 0.65,
             mirror: false,
+            upright_seeds: true,
             vote_seeds: 24,
             vote_cell: 0.08,
             vote_scale_step: 1.2,

@@ -111,6 +111,9 @@ pub fn scale_range(model: &ShapeModel, height: u32, p: &Params) -> [f64; 2] {
     ]
 }
 
+/// An axis rotation this close to upright (radians, 5°) makes the upright seed redundant.
+const UPRIGHT_TOL: f64 = 0.087;
+
 /// Seeds of the main path, best first, after non-maximum suppression.
 fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) -> Vec<Seed> {
     let path = &model.paths[0];
@@ -132,12 +135,16 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
     for list in by_pair.values() {
         let ci = list[list.len() / 2];
         let c = &fd.centers[ci as usize];
-        for sign in [1.0, -1.0] {
-            let axis_angle = (sign * c.axis[1]).atan2(sign * c.axis[0]);
-            let theta = wrap(axis_angle - model_angle);
-            if theta.abs() > max_rot {
-                continue;
-            }
+        // The rotations the center's axis implies (either way along it), and upright.
+        let mut thetas: Vec<f64> = [1.0, -1.0]
+            .into_iter()
+            .map(|sign: f64| wrap((sign * c.axis[1]).atan2(sign * c.axis[0]) - model_angle))
+            .filter(|t| t.abs() <= max_rot)
+            .collect();
+        if p.detection.upright_seeds && thetas.iter().all(|t| t.abs() > UPRIGHT_TOL) {
+            thetas.push(0.0);
+        }
+        for theta in thetas {
             let frame = Frame {
                 scale: c.r / pk.r.max(1e-6),
                 theta,
