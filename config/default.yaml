@@ -91,7 +91,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   vote_cell: 0.08           # vote bins: position cell, fraction of the placed model's height
   vote_scale_step: 1.2      # vote bins: ratio between neighbouring scale bins
   refine_rounds: 3          # step halvings of the local search refining a placement (0 = none)
-  refine_top: 8             # only this many best hypotheses per model and image are refined
+  refine_top: 6             # only this many best hypotheses per model and image are refined
   refine_aspect: 1.15       # refinement also starts this much wider and narrower; best kept (1 = seed's aspect only)
   max_aspect: 1.25          # refined aspect a within [1/this, this] (x scaled by s*a, y by s/a)
   walk_top: 10              # the particle filter walks from this many best verified placements

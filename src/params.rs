@@ -401,7 +401,7 @@ impl Default for DetectionParams {
             vote_cell: 0.08,
             vote_scale_step: 1.2,
             refine_rounds: 3,
-            refine_top: 8,
+            refine_top: 6,
             refine_aspect: 1.15,
             max_aspect: 1.25,
             walk_top: 10,
