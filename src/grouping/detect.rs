@@ -574,4 +574,55 @@ mod tests {
         d.nms_containment = 1.0;
         assert!(!suppresses(&big, &small, &d));
     }
+
+    /// The seeds of the apple's outline placed upright in a 400x300 frame.
+    fn apple_seeds(upright: bool) -> Vec<Seed> {
+        let mut p = Params::default();
+        p.detection.upright_seeds = upright;
+        p.detection.vote_seeds = 0;
+        let m = crate::model::build_builtin("apple", &p.model).unwrap();
+        let truth = Placement {
+            t: [120.0, 60.0],
+            scale: 0.8,
+            aspect: 1.0,
+            theta: 0.0,
+        };
+        let segs = verify::placed_outline_segments(&m, &truth);
+        let range = crate::centers::RadiusRange {
+            min: 2.0,
+            max: 200.0,
+        };
+        let cps = crate::centers::generate(&segs, &p.centers, range);
+        let index = crate::centers::CenterIndex::new(&cps, 400, 300, 16.0);
+        let grid = SegmentGrid::new(&segs, 400, 300, 16.0);
+        let fd = FrameData {
+            width: 400,
+            height: 300,
+            segments: &segs,
+            centers: &cps,
+            scene: Scene {
+                segments: &segs,
+                centers: &cps,
+                index: &index,
+            },
+            grid: &grid,
+        };
+        seeds(&fd, &m, &Outline::of(&m, 50), &p)
+    }
+
+    #[test]
+    fn center_points_also_seed_upright_placements() {
+        let (with, without) = (apple_seeds(true), apple_seeds(false));
+        assert!(!without.is_empty());
+        assert!(without.iter().all(|s| s.start.frame.theta != 0.0));
+        assert!(with.iter().any(|s| s.start.frame.theta == 0.0));
+        // The best seed of the upright apple fits its outline better with them.
+        let best = |v: &[Seed]| v.iter().map(|s| s.verdict.score).fold(0.0, f64::max);
+        assert!(
+            best(&with) > best(&without),
+            "{} <= {}",
+            best(&with),
+            best(&without)
+        );
+    }
 }
