@@ -38,8 +38,9 @@ pub struct SceneSpec {
     pub noise_sigma: f64,
     /// Gaussian blur (pixels) applied before the noise; 0 = none.
     pub blur_sigma: f32,
-    /// Fraction (0..1) of each object's outline, one contiguous arc, along which the object
-    /// fades into the background, so its edges vanish there (a partial contour).
+    /// Fraction (0..1) of each object's outline pixels, one contiguous arc, along which the
+    /// ground behind the object takes the object's tone, so its edges vanish there (a
+    /// partial contour) without another edge drawn in their place.
     pub outline_gap: f64,
     /// Fraction (0..1) of each object's box hidden by an occluding rectangle drawn on top.
     pub occlusion: f64,
