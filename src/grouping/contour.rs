@@ -138,28 +138,6 @@ fn nearest(pts: &[[f64; 2]], q: [f64; 2]) -> usize {
         .unwrap_or(0)
 }
 
-/// Points every `step` (at most) along a closed polygon, with the unit direction of the
-/// edge each lies on.
-fn densify_closed(poly: &[[f64; 2]], step: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let (mut pts, mut tans) = (Vec::new(), Vec::new());
-    let n = poly.len();
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let l = dx.hypot(dy);
-        if l < 1e-12 {
-            continue;
-        }
-        let k = (l / step.max(1e-9)).ceil() as usize;
-        for j in 0..k {
-            let u = j as f64 / k as f64;
-            pts.push([a[0] + u * dx, a[1] + u * dy]);
-            tans.push([dx / l, dy / l]);
-        }
-    }
-    (pts, tans)
-}
-
 /// Builds the detection of one hypothesis.
 #[allow(clippy::too_many_arguments)]
 pub fn detection(
@@ -213,19 +191,16 @@ pub fn detection(
     };
     let step = model.height / rigid.len().max(1) as f64;
     for hole in &model.holes {
-        let (hp, ht) = densify_closed(hole, step);
-        let hp: Vec<[f64; 2]> = hp
-            .iter()
-            .map(|&q| shifted(verdict.placement.apply(q)))
-            .collect();
-        let ht: Vec<[f64; 2]> = ht
-            .iter()
-            .map(|&t| {
-                let v = verdict.placement.apply_vec(t);
-                let l = v[0].hypot(v[1]).max(1e-12);
-                [v[0] / l, v[1] / l]
+        let length: f64 = (0..hole.len())
+            .map(|i| {
+                let (a, b) = (hole[i], hole[(i + 1) % hole.len()]);
+                (b[0] - a[0]).hypot(b[1] - a[1])
             })
-            .collect();
+            .sum();
+        let n = (length / step).ceil() as usize;
+        let (hp, ht) =
+            Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
+        let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
         let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, &chosen);
         inner.sort_unstable();
         chosen.extend(inner);

@@ -48,11 +48,16 @@ impl Outline {
     /// (`model.lines`, open polylines) when it has them, else the closed polygon
     /// `model.outline`.
     pub fn of(model: &ShapeModel, n: usize) -> Self {
-        let (curves, is_closed): (&[Vec<[f64; 2]>], bool) = if model.lines.is_empty() {
-            (std::slice::from_ref(&model.outline), true)
+        if model.lines.is_empty() {
+            Self::along(std::slice::from_ref(&model.outline), true, n)
         } else {
-            (&model.lines, false)
-        };
+            Self::along(&model.lines, false, n)
+        }
+    }
+
+    /// `n` points at equal arc length along `curves` taken one after the other, each a
+    /// closed polygon when `is_closed`, else an open polyline.
+    pub fn along(curves: &[Vec<[f64; 2]>], is_closed: bool, n: usize) -> Self {
         // Every piece of every curve, as (start, end).
         let mut pieces: Vec<([f64; 2], [f64; 2])> = Vec::new();
         for c in curves {

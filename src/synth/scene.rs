@@ -342,25 +342,11 @@ fn draw_object(
     let angle_of =
         |x: f64, y: f64| ((y - p.center[1]).atan2(x - p.center[0]) - gap_start).rem_euclid(tau);
     let gap = if spec.outline_gap > 0.0 {
-        let inside = |x: i64, y: i64| {
-            x >= 0
-                && y >= 0
-                && x < w as i64
-                && y < h as i64
-                && mask.get_pixel(x as u32, y as u32).0[0] > 0
-        };
-        let mut border: Vec<f64> = Vec::new();
-        for y in y0 as i64..=y1 as i64 {
-            for x in x0 as i64..=x1 as i64 {
-                if inside(x, y)
-                    && [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                        .iter()
-                        .any(|(dx, dy)| !inside(x + dx, y + dy))
-                {
-                    border.push(angle_of(x as f64, y as f64));
-                }
-            }
-        }
+        let mut border: Vec<f64> = outline_of(&mask)
+            .enumerate_pixels()
+            .filter(|(_, _, v)| v.0[0] > 0)
+            .map(|(x, y, _)| angle_of(x as f64, y as f64))
+            .collect();
         border.sort_by(f64::total_cmp);
         let k = (spec.outline_gap.min(1.0) * border.len() as f64).round() as usize;
         match k {
@@ -398,11 +384,12 @@ fn draw_object(
             let value = level + shade * to_unit(p, xf, yf)[0] * 2.0;
             if let Some(dt) = &near_object {
                 let d = dt.get_pixel(x, y).0[0].sqrt();
-                let fade = along(xf, yf) * (1.0 - smoothstep(d / band));
+                let a = along(xf, yf);
+                let fade = a * (1.0 - smoothstep(d / band));
                 if fade > 0.0 {
                     canvas[i] = canvas[i] * (1.0 - fade) + value * fade;
                 }
-                visible[i] = along(xf, yf) < 0.5;
+                visible[i] = a < 0.5;
             }
             let c = cover[i];
             if c > 0.0 {
