@@ -33,8 +33,16 @@ fn missing_dataset_and_unknown_class_are_named() {
 fn untimed(path: &std::path::Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).expect("results written");
     let mut v: serde_json::Value = serde_json::from_str(&text).expect("results are JSON");
-    for key in ["ms_per_pair_median", "ms_per_pair_p95"] {
-        v.as_object_mut().unwrap().remove(key);
+    for key in [
+        "ms_per_pair_median",
+        "ms_per_pair_p95",
+        "front_end_ms_median",
+    ] {
+        let t = v.as_object_mut().unwrap().remove(key);
+        assert!(
+            t.is_some_and(|t| t.as_f64().is_some()),
+            "`{key}` is a number"
+        );
     }
     for class in v["classes"].as_array_mut().unwrap() {
         let class = class.as_object_mut().unwrap();

@@ -43,6 +43,8 @@ pub struct PairResult {
     pub detections: Vec<Detection>,
     /// Wall time of `Pipeline::run` (milliseconds).
     pub ms: f64,
+    /// Of which the front end: edges, segments and center points (milliseconds).
+    pub front_end_ms: f64,
 }
 
 /// Builds each class's model from its hand drawing (`models/<class>.tif`, a 1-bit line
@@ -149,8 +151,9 @@ fn run_image(
             Ok(PairResult {
                 image: index,
                 class: m.class,
-                detections: result.detections,
                 ms: start.elapsed().as_secs_f64() * 1e3,
+                front_end_ms: result.stats.front_end_ms,
+                detections: result.detections,
             })
         })
         .collect()

@@ -93,6 +93,8 @@ pub struct EvalReport {
     pub pairs: usize,
     pub ms_per_pair_median: f64,
     pub ms_per_pair_p95: f64,
+    /// Median time of the front end (edges, segments, center points) per pair (ms).
+    pub front_end_ms_median: f64,
     pub classes: Vec<ClassReport>,
     pub mean: MeanRow,
     pub detections: Vec<DetectionRecord>,
@@ -116,6 +118,8 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
     }
     let ms: Vec<f64> = pairs.iter().map(|p| p.ms).collect();
     let (ms_per_pair_median, ms_per_pair_p95) = median_p95(&ms);
+    let front: Vec<f64> = pairs.iter().map(|p| p.front_end_ms).collect();
+    let front_end_ms_median = median_p95(&front).0;
     let m = |f: fn(&ClassReport) -> f64| mean(reports.iter().map(f)).unwrap_or(0.0);
     let mean_row = MeanRow {
         dr_at_0_3_fppi: m(|r| r.dr_at_0_3_fppi),
@@ -131,6 +135,7 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
         pairs: pairs.len(),
         ms_per_pair_median,
         ms_per_pair_p95,
+        front_end_ms_median,
         classes: reports,
         mean: mean_row,
         detections: records,
@@ -279,11 +284,13 @@ impl EvalReport {
         let _ = writeln!(
             t,
             "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
-             Baselines: published, on all 255 images (this set may be a subset).",
+             Baselines: published, on all 255 images (this set may be a subset). \
+             Front end (edges, segments, center points): median {:.1} ms per pair.",
             self.images,
             self.pairs,
             self.detections.len(),
-            self.images
+            self.images,
+            self.front_end_ms_median
         );
         t
     }

@@ -110,7 +110,11 @@ pub struct FrameStats {
     pub segments: usize,
     pub centers: usize,
     pub filter_steps: usize,
+    /// Wall time of the whole frame (milliseconds).
     pub elapsed_ms: f64,
+    /// Of which the front end: edges, segments, center points and their indexes (milliseconds).
+    #[serde(default)]
+    pub front_end_ms: f64,
 }
 
 /// The result of one frame.
@@ -197,6 +201,7 @@ impl Pipeline {
             },
             grid: &grid,
         };
+        let front_end_ms = start.elapsed().as_secs_f64() * 1e3;
         let mut detections = Vec::new();
         let mut steps = 0;
         for (mi, model) in self.models.iter().enumerate() {
@@ -222,6 +227,7 @@ impl Pipeline {
                 centers: cps.len(),
                 filter_steps: steps,
                 elapsed_ms: start.elapsed().as_secs_f64() * 1e3,
+                front_end_ms,
             },
         })
     }

@@ -109,7 +109,7 @@ impl Outline {
     }
 }
 
-/// Segments bucketed by the grid cells their bounding boxes cover.
+/// Segments bucketed by the grid cells they pass through.
 #[derive(Debug, Clone)]
 pub struct SegmentGrid<'a> {
     pub segments: &'a [Segment],
@@ -139,9 +139,16 @@ impl<'a> SegmentGrid<'a> {
                 clampc(s.a[1].min(s.b[1]), rows),
                 clampc(s.a[1].max(s.b[1]), rows),
             );
+            // Only the cells the segment passes through (its distance to the cell's centre
+            // within half the cell's diagonal): a long diagonal segment is not listed in the
+            // far corners of its box, which `near` would otherwise visit for nothing.
+            let reach = cell * std::f64::consts::FRAC_1_SQRT_2;
             for cy in y0..=y1 {
                 for cx in x0..=x1 {
-                    cells[cy * cols + cx].push(i as u32);
+                    let c = [(cx as f64 + 0.5) * cell, (cy as f64 + 0.5) * cell];
+                    if crate::centers::point_segment_distance(c, s) <= reach {
+                        cells[cy * cols + cx].push(i as u32);
+                    }
                 }
             }
         }
@@ -703,6 +710,40 @@ mod tests {
         let mut mixed = bright.clone();
         mixed[3].strength = 0.2;
         assert!((support(&mixed, 0.9) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_grid_lists_a_segment_only_where_it_passes_and_misses_no_support() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut pt = |rng: &mut rand_chacha::ChaCha8Rng| {
+            [rng.random_range(0.0..320.0), rng.random_range(0.0..240.0)]
+        };
+        let segs: Vec<Segment> = (0..60)
+            .map(|_| Segment::new(pt(&mut rng), pt(&mut rng)))
+            .collect();
+        let grid = SegmentGrid::new(&segs, 320, 240, 16.0);
+        // A long diagonal is not listed in the far corners of its box.
+        let diagonal = [Segment::new([0.0, 0.0], [319.0, 239.0])];
+        let g = SegmentGrid::new(&diagonal, 320, 240, 16.0);
+        let listed = g.cells.iter().filter(|c| !c.is_empty()).count();
+        assert!(listed < 3 * g.cols, "{listed} of {} cells", g.cells.len());
+        // Every query agrees with the brute-force maximum over all segments.
+        for _ in 0..2000 {
+            let q = pt(&mut rng);
+            let a: f64 = rng.random_range(0.0..std::f64::consts::PI);
+            let t = [a.cos(), a.sin()];
+            let tau = rng.random_range(1.5..20.0);
+            let brute = segs
+                .iter()
+                .filter(|s| {
+                    let d = s.direction();
+                    (t[0] * d[1] - t[1] * d[0]).abs() <= 0.5
+                })
+                .map(|s| 1.0 - crate::centers::point_segment_distance(q, s) / tau)
+                .fold(0.0, f64::max);
+            assert_eq!(grid.point_support(q, t, tau, 0.5), brute, "at {q:?}");
+        }
     }
 
     #[test]
