@@ -82,6 +82,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   outline_points: 200       # the model outline is resampled to this many points for verification
   parts: 1                  # verification: outline cut into this many equal arcs, each scored alone
   part_power: 1.0           # verification: power mean of the arcs' scores (1 = mean; < 1 wants all arcs)
+  rarity_power: 0.3         # verification: an outline point weighs (share of outline points with its orientation)^-this, mean 1 (0 = all alike)
   strength_gamma: 0.5       # verification: a segment backs the outline by its edge strength^this
   strength_reference: 0.9   # ... strength relative to this quantile of the frame's segment strengths (0 = absolute)
   symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points)

@@ -320,6 +320,10 @@ pub struct DetectionParams {
     /// Verification: exponent of the power mean combining the arcs' scores (1 = mean; lower
     /// values demand support all round the outline).
     pub part_power: f64,
+    /// Verification: each outline point weighs `(share of the outline's points with its
+    /// orientation)^−this`, normalised to mean 1 (0 = all points alike), so that the long
+    /// straight sides a rectangle or a shelf also has do not carry the score alone.
+    pub rarity_power: f64,
     /// Verification: each segment backs the outline in proportion to its edge strength to
     /// this power (0 = every segment alike).
     pub strength_gamma: f64,
@@ -392,6 +396,7 @@ impl Default for DetectionParams {
             outline_points: 200,
             parts: 1,
             part_power: 1.0,
+            rarity_power: 0.3,
             strength_gamma: 0.5,
             strength_reference: 0.9,
             symmetry_weight: 0.65,
@@ -614,6 +619,7 @@ impl Params {
         c.at_least("detection.walk_top", d.walk_top, 1);
         c.at_least("detection.elastic_arcs", d.elastic_arcs, 1);
         c.non_negative("detection.elastic_reach", d.elastic_reach);
+        c.non_negative("detection.rarity_power", d.rarity_power);
         c.at_least("detection.elastic_steps", d.elastic_steps, 1);
         c.non_negative("detection.open_end_reach", d.open_end_reach);
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);

@@ -283,10 +283,12 @@ pub fn hypotheses(
     steps: &mut usize,
 ) -> Vec<Hypothesis> {
     let d = &p.detection;
-    let outline = Outline::of(model, d.outline_points);
     let check = verify::Check::of(p);
+    let outline =
+        Outline::of(model, d.outline_points).with_rarity_weights(d.rarity_power, check.sin_tol);
     let max_rot = check.max_rot;
-    let coarse = Outline::of(model, (d.outline_points / 4).max(8));
+    let coarse = Outline::of(model, (d.outline_points / 4).max(8))
+        .with_rarity_weights(d.rarity_power, check.sin_tol);
     let v = |pl| verify::verify(fd.grid, &outline, pl, &check, None);
     let mut placed: Vec<(Seed, Verdict)> = seeds(fd, model, &coarse, p)
         .into_iter()

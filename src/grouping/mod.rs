@@ -100,7 +100,8 @@ pub struct Evidence {
     pub symmetry: f64,
     /// Scale of the placement (image pixels per model pixel).
     pub scale: f64,
-    /// Mean oriented support of each eighth of the placed outline, in outline order.
+    /// Mean oriented support of each eighth of the placed outline, in outline order, with the
+    /// outline's point weights (mean 1 over the whole outline, so an eighth may exceed 1).
     pub arcs: [f64; 8],
 }
 

@@ -36,11 +36,14 @@ impl Placement {
     }
 }
 
-/// The model outline resampled at equal arc length, with unit tangents (model coordinates).
+/// The model outline resampled at equal arc length, with unit tangents (model coordinates)
+/// and the weight of each point in the verification (1 for all unless
+/// [`Outline::with_rarity_weights`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outline {
     pub points: Vec<[f64; 2]>,
     pub tangents: Vec<[f64; 2]>,
+    pub weights: Vec<f64>,
 }
 
 impl Outline {
@@ -73,7 +76,11 @@ impl Outline {
         let mut points = Vec::with_capacity(n);
         let mut tangents = Vec::with_capacity(n);
         if pieces.is_empty() || total <= 0.0 {
-            return Outline { points, tangents };
+            return Outline {
+                points,
+                tangents,
+                weights: Vec::new(),
+            };
         }
         // Open curves: half a step in, so that their ends are not sampled twice.
         let first = if is_closed { 0.0 } else { 0.5 };
@@ -90,7 +97,41 @@ impl Outline {
             points.push([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]);
             tangents.push([(b[0] - a[0]) / l, (b[1] - a[1]) / l]);
         }
-        Outline { points, tangents }
+        let weights = vec![1.0; points.len()];
+        Outline {
+            points,
+            tangents,
+            weights,
+        }
+    }
+
+    /// Weighs each point by how rare its orientation is along the outline (beyond the
+    /// paper): `w_i ∝ ρ_i^−power`, `ρ_i` the share of the outline's points whose tangent is
+    /// within the verification's orientation tolerance of point `i`'s (`sin_tol`, the sine
+    /// of that angle), normalised to mean 1. The verification's mean support becomes a
+    /// weighted mean: a bottle's long sides, which any rectangle or shelf edge also backs,
+    /// count less per point, and its shoulders and base, which set it apart, count more.
+    /// `power` 0 leaves every point at 1.
+    pub fn with_rarity_weights(mut self, power: f64, sin_tol: f64) -> Self {
+        let n = self.tangents.len();
+        if power == 0.0 || n == 0 {
+            return self;
+        }
+        let raw: Vec<f64> = self
+            .tangents
+            .iter()
+            .map(|t| {
+                let alike = self
+                    .tangents
+                    .iter()
+                    .filter(|u| (t[0] * u[1] - t[1] * u[0]).abs() <= sin_tol)
+                    .count();
+                (alike as f64 / n as f64).powf(-power)
+            })
+            .collect();
+        let mean = raw.iter().sum::<f64>() / n as f64;
+        self.weights = raw.into_iter().map(|w| w / mean).collect();
+        self
     }
 
     /// The outline placed in the image: points and unit tangents.
@@ -255,20 +296,6 @@ impl Check {
     }
 }
 
-/// Oriented support of each placed outline point.
-pub fn point_supports(
-    grid: &SegmentGrid<'_>,
-    pts: &[[f64; 2]],
-    tans: &[[f64; 2]],
-    tau: f64,
-    sin_tol: f64,
-) -> Vec<f64> {
-    pts.iter()
-        .zip(tans)
-        .map(|(&q, &t)| grid.point_support(q, t, tau, sin_tol))
-        .collect()
-}
-
 fn mean(v: &[f64]) -> f64 {
     if v.is_empty() {
         0.0
@@ -283,30 +310,46 @@ fn arc(k: usize, n: usize, arcs: usize) -> std::ops::Range<usize> {
 }
 
 /// An outline placed in the image with its box and the distance tolerance there.
-struct Placed {
+struct Placed<'o> {
     pts: Vec<[f64; 2]>,
     tans: Vec<[f64; 2]>,
+    /// The outline's point weights ([`Outline::with_rarity_weights`]).
+    weights: &'o [f64],
     bbox: [f64; 4],
     /// `check.tol` times the box diagonal, at least 1.5 px.
     tau: f64,
 }
 
-impl Placed {
-    fn of(outline: &Outline, pl: &Placement, check: &Check) -> Self {
+impl<'o> Placed<'o> {
+    fn of(outline: &'o Outline, pl: &Placement, check: &Check) -> Self {
         let (pts, tans) = outline.place(pl);
         let bbox = bbox_of(&pts);
         let tau = (check.tol * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1])).max(1.5);
         Placed {
             pts,
             tans,
+            weights: &outline.weights,
             bbox,
             tau,
         }
     }
 
-    /// Oriented support of each placed point.
+    /// Weight of point `i` (1 when the outline has none).
+    fn weight(&self, i: usize) -> f64 {
+        self.weights.get(i).copied().unwrap_or(1.0)
+    }
+
+    /// Weighted oriented support of point `i` shifted by `off`.
+    fn support_at(&self, grid: &SegmentGrid<'_>, i: usize, off: [f64; 2], sin_tol: f64) -> f64 {
+        let q = [self.pts[i][0] + off[0], self.pts[i][1] + off[1]];
+        self.weight(i) * grid.point_support(q, self.tans[i], self.tau, sin_tol)
+    }
+
+    /// Weighted oriented support of each placed point.
     fn supports(&self, grid: &SegmentGrid<'_>, check: &Check) -> Vec<f64> {
-        point_supports(grid, &self.pts, &self.tans, self.tau, check.sin_tol)
+        (0..self.pts.len())
+            .map(|i| self.support_at(grid, i, [0.0, 0.0], check.sin_tol))
+            .collect()
     }
 }
 
@@ -384,7 +427,8 @@ pub fn bbox_of(pts: &[[f64; 2]]) -> [f64; 4] {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Verdict {
     pub placement: Placement,
-    /// Mean oriented support of the placed outline (0..1).
+    /// Mean oriented support of the placed outline (0..1), weighted by the outline's point
+    /// weights.
     pub support: f64,
     /// Support expected from clutter in its box (0..1).
     pub clutter: f64,
@@ -505,10 +549,7 @@ pub fn elastic_fit(
                     let off = [ox as f64 * step, oy as f64 * step];
                     let s: f64 = range
                         .clone()
-                        .map(|i| {
-                            let q = [placed.pts[i][0] + off[0], placed.pts[i][1] + off[1]];
-                            grid.point_support(q, placed.tans[i], placed.tau, check.sin_tol)
-                        })
+                        .map(|i| placed.support_at(grid, i, off, check.sin_tol))
                         .sum::<f64>()
                         / len;
                     ((s - clutter) / norm).max(0.0) - 1e-9 * (ox.abs() + oy.abs()) as f64
@@ -710,6 +751,57 @@ mod tests {
         let mut mixed = bright.clone();
         mixed[3].strength = 0.2;
         assert!((support(&mixed, 0.9) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rare_orientations_weigh_more_and_the_long_sides_alone_score_less() {
+        // A 10 x 30 rectangle: its vertical sides are 60 of its 80 px of outline.
+        let rect = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 30.0], [0.0, 30.0]];
+        let plain = Outline::along(std::slice::from_ref(&rect), true, 80);
+        assert!(plain.weights.iter().all(|&w| w == 1.0));
+        let sin_tol = 0.5;
+        let weighted = plain.clone().with_rarity_weights(1.0, sin_tol);
+        // Shares v = 59/80 and h = 21/80 (a point on a corner takes the side it ends, and
+        // the horizontal sides end at two corners each): weights 1/v and 1/h over their
+        // mean 2: 40/59 and 40/21.
+        let vertical = plain.tangents.iter().filter(|t| t[0].abs() < 0.5).count();
+        assert_eq!(vertical, 59);
+        for (t, w) in weighted.tangents.iter().zip(&weighted.weights) {
+            let want = if t[0].abs() < 0.5 {
+                40.0 / 59.0
+            } else {
+                40.0 / 21.0
+            };
+            assert!((w - want).abs() < 1e-12, "tangent {t:?}: weight {w}");
+        }
+        let mean = weighted.weights.iter().sum::<f64>() / 80.0;
+        assert!((mean - 1.0).abs() < 1e-12);
+        assert_eq!(plain.clone().with_rarity_weights(0.0, sin_tol), plain);
+        // Only the long sides in the image (a shelf's uprights, say): support 59/80
+        // unweighted, 59/80 * 40/59 = 1/2 weighted.
+        let pl = Placement {
+            t: [50.0, 50.0],
+            scale: 2.0,
+            aspect: 1.0,
+            theta: 0.0,
+        };
+        let sides = [
+            Segment::new([50.0, 50.0], [50.0, 110.0]),
+            Segment::new([70.0, 50.0], [70.0, 110.0]),
+        ];
+        let grid = SegmentGrid::new(&sides, 200, 200, 16.0);
+        let check = Check::of(&crate::params::Params::default());
+        let support = |o: &Outline| verify(&grid, o, pl, &check, Some(0.0)).support;
+        assert!(
+            (support(&plain) - 59.0 / 80.0).abs() < 1e-9,
+            "{}",
+            support(&plain)
+        );
+        assert!(
+            (support(&weighted) - 0.5).abs() < 1e-9,
+            "{}",
+            support(&weighted)
+        );
     }
 
     #[test]
