@@ -808,7 +808,7 @@ mod tests {
     fn the_grid_lists_a_segment_only_where_it_passes_and_misses_no_support() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let mut pt = |rng: &mut rand_chacha::ChaCha8Rng| {
+        let pt = |rng: &mut rand_chacha::ChaCha8Rng| {
             [rng.random_range(0.0..320.0), rng.random_range(0.0..240.0)]
         };
         let segs: Vec<Segment> = (0..60)
