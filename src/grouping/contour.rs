@@ -20,24 +20,35 @@ use crate::model::ShapeModel;
 use crate::params::Params;
 use crate::segments::Segment;
 
-/// Where a segment meets the placed outline: `Some(outline index of its midpoint)` when its
-/// endpoints, midpoint and quarter points all lie within `tol` of outline points of matching
-/// orientation.
+/// Samples per segment when testing whether it lies along the outline.
+const ALONG_SAMPLES: usize = 9;
+
+/// Where a segment meets the placed outline: its samples (ends and seven between) each lie
+/// within `tol` of an outline point of matching orientation or not, and all of them must,
+/// but for one end sample. Returns the outline index nearest the middle of the samples that
+/// do and the segment cut to them (the whole segment when every sample lies along): a
+/// segment that overshoots a bottle's corner by an eighth of its length joins the contour
+/// without the overshoot, where it was left out before. (Taking segments that lie along
+/// for only half their length, cut to that half, raised the ETHZ boundary recall from 0.65
+/// to 0.73 but lowered the precision from 0.78 to 0.77 and let clutter into the synthetic
+/// faded bottles' contours.)
 fn along_outline(
     s: &Segment,
     pts: &[[f64; 2]],
     tans: &[[f64; 2]],
     tol: f64,
     sin_tol: f64,
-) -> Option<usize> {
+) -> Option<(usize, Segment)> {
     let d = s.direction();
-    let mut mid_index = None;
-    for k in 0..5 {
-        let u = k as f64 / 4.0;
-        let q = [
+    let last = ALONG_SAMPLES - 1;
+    let at = |k: usize| {
+        let u = k as f64 / last as f64;
+        [
             s.a[0] + u * (s.b[0] - s.a[0]),
             s.a[1] + u * (s.b[1] - s.a[1]),
-        ];
+        ]
+    };
+    let nearest_along = |q: [f64; 2]| {
         let mut best: Option<(f64, usize)> = None;
         for (i, (p, t)) in pts.iter().zip(tans).enumerate() {
             let dist = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]);
@@ -48,12 +59,37 @@ fn along_outline(
                 best = Some((dist, i));
             }
         }
-        let (_, i) = best?;
-        if k == 2 {
-            mid_index = Some(i);
+        best.map(|(_, i)| i)
+    };
+    let hits: Vec<Option<usize>> = (0..ALONG_SAMPLES).map(|k| nearest_along(at(k))).collect();
+    // The longest run of samples along the outline (the first of equal ones).
+    let (mut run, mut start) = ((0usize, 0usize), 0usize);
+    // A sentinel miss after the last sample closes the final run.
+    for (k, hit) in hits.iter().chain([&None]).enumerate() {
+        if hit.is_some() {
+            continue;
         }
+        if k - start > run.1 - run.0 {
+            run = (start, k);
+        }
+        start = k + 1;
     }
-    mid_index
+    let (r0, r1) = run;
+    // At least half the segment: `r1 - r0` samples span `(r1 - r0 - 1) / last` of it.
+    if r1 - r0 < ALONG_SAMPLES - 1 {
+        return None;
+    }
+    let mid = hits[(r0 + r1 - 1) / 2]?;
+    let piece = if r0 == 0 && r1 == ALONG_SAMPLES {
+        *s
+    } else {
+        Segment {
+            a: at(r0),
+            b: at(r1 - 1),
+            ..*s
+        }
+    };
+    Some((mid, piece))
 }
 
 /// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
@@ -107,15 +143,15 @@ fn follow(
 }
 
 /// The segments not in `taken` that lie along the placed curve `pts` (unit tangents
-/// `tans`) within `tau`: `(curve index of the segment's middle, segment)`.
+/// `tans`) within `tau`: `(curve index of the piece's middle, segment, its piece along)`.
 fn along_curve(
     fd: &FrameData<'_>,
     pts: &[[f64; 2]],
     tans: &[[f64; 2]],
     tau: f64,
     sin_tol: f64,
-    taken: &[(usize, usize)],
-) -> Vec<(usize, usize)> {
+    taken: &[(usize, usize, Segment)],
+) -> Vec<(usize, usize, Segment)> {
     let mut near: Vec<usize> = Vec::new();
     for q in pts {
         fd.grid.near(*q, tau, |s| near.push(s));
@@ -123,8 +159,10 @@ fn along_curve(
     near.sort_unstable();
     near.dedup();
     near.into_iter()
-        .filter(|s| !taken.iter().any(|&(_, c)| c == *s))
-        .filter_map(|s| along_outline(&fd.segments[s], pts, tans, tau, sin_tol).map(|i| (i, s)))
+        .filter(|s| !taken.iter().any(|&(_, c, _)| c == *s))
+        .filter_map(|s| {
+            along_outline(&fd.segments[s], pts, tans, tau, sin_tol).map(|(i, piece)| (i, s, piece))
+        })
         .collect()
 }
 
@@ -171,15 +209,16 @@ pub fn detection(
             }
         }
     }
-    let mut chosen: Vec<(usize, usize)> = Vec::new(); // (outline index, segment)
+    // (outline index, segment, its piece along the outline)
+    let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
     for &s in &walked {
-        if let Some(i) = along_outline(&fd.segments[s], &pts, &tans, 2.0 * tau, sin_tol) {
-            chosen.push((i, s));
+        if let Some((i, piece)) = along_outline(&fd.segments[s], &pts, &tans, 2.0 * tau, sin_tol) {
+            chosen.push((i, s, piece));
         }
     }
     let more = along_curve(fd, &pts, &tans, tau, sin_tol, &chosen);
     chosen.extend(more);
-    chosen.sort_unstable();
+    chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
     // The borders of the shape's holes (a mug handle's inner side), each point moved with
     // the arc of the outline point nearest to it: their segments follow the outer contour's.
     let shifted = |q: [f64; 2]| {
@@ -202,10 +241,10 @@ pub fn detection(
             Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
         let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
         let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, &chosen);
-        inner.sort_unstable();
+        inner.sort_unstable_by_key(|&(i, s, _)| (i, s));
         chosen.extend(inner);
     }
-    let mut segments: Vec<Segment> = chosen.iter().map(|&(_, s)| fd.segments[s]).collect();
+    let mut segments: Vec<Segment> = chosen.iter().map(|&(_, _, piece)| piece).collect();
     // Where the drawing cut the object off, its contour goes on along the image's segments.
     let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
     let mut beyond: Vec<usize> = Vec::new();
@@ -216,7 +255,7 @@ pub fn detection(
         let l = v[0].hypot(v[1]).max(1e-12);
         let used: Vec<usize> = chosen
             .iter()
-            .map(|&(_, s)| s)
+            .map(|&(_, s, _)| s)
             .chain(beyond.iter().copied())
             .collect();
         beyond.extend(follow(
@@ -264,6 +303,26 @@ pub fn detection(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_segment_along_the_outline_is_kept_whole_cut_at_an_overshoot_or_left_out() {
+        // The outline: the vertical line x = 100, y 0..80, sampled every pixel.
+        let pts: Vec<[f64; 2]> = (0..=80).map(|y| [100.0, y as f64]).collect();
+        let tans = vec![[0.0, 1.0]; pts.len()];
+        let sin_tol = 30f64.to_radians().sin();
+        let along = |s: Segment| along_outline(&s, &pts, &tans, 3.0, sin_tol);
+        // Wholly along: kept as it is, indexed at its middle.
+        let whole = Segment::new([101.0, 10.0], [101.0, 50.0]);
+        assert_eq!(along(whole), Some((30, whole)));
+        // Overshooting the outline's end by an eighth: cut at its last sample along.
+        let (i, piece) = along(Segment::new([100.0, 40.0], [100.0, 88.0])).expect("kept");
+        assert_eq!((piece.a, piece.b), ([100.0, 40.0], [100.0, 82.0]));
+        assert_eq!(i, 58, "the middle of its eight samples along (y = 58)");
+        // Half along (the rest runs on past the end), across, or beside: left out.
+        assert_eq!(along(Segment::new([100.0, 60.0], [100.0, 100.0])), None);
+        assert_eq!(along(Segment::new([90.0, 40.0], [110.0, 40.0])), None);
+        assert_eq!(along(Segment::new([110.0, 10.0], [110.0, 50.0])), None);
+    }
 
     #[test]
     fn a_contour_is_followed_along_its_direction_only_and_within_reach() {
