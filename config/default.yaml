@@ -76,6 +76,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   nms_containment: 0.8      # ... and one lying within (or around) a better one by this share of its area
   min_score: 0.0            # detections below this score are not reported
   starts: 24                # starts (seed hypotheses) per model and image
+  seeds_per_pair: 3         # seeds per symmetric segment pair: its center points at 1/(k+1) .. k/(k+1) of their run
   verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal
   orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)
   verify_weight: 1.0        # final score = (this * verification + (1 - this) * walk likelihood) x symmetry term

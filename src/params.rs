@@ -305,6 +305,9 @@ pub struct DetectionParams {
     pub min_score: f64,
     /// Starts (seed hypotheses) per model and image.
     pub starts: usize,
+    /// Seeds per symmetric segment pair: its center points at `1/(k+1), …, k/(k+1)` of
+    /// their run (1 = the middle one).
+    pub seeds_per_pair: usize,
     /// Verification: an outline point is supported by an edge within this fraction of the
     /// placed outline's box diagonal.
     pub verify_tolerance: f64,
@@ -390,6 +393,7 @@ impl Default for DetectionParams {
             nms_containment: 0.8,
             min_score: 0.0,
             starts: 24,
+            seeds_per_pair: 3,
             verify_tolerance: 0.03,
             orientation_tolerance_deg: 30.0,
             verify_weight: 1.0,
@@ -633,6 +637,7 @@ impl Params {
         );
         c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
         c.at_least("detection.outline_points", d.outline_points, 8);
+        c.at_least("detection.seeds_per_pair", d.seeds_per_pair, 1);
         c.at_least("detection.parts", d.parts, 1);
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
@@ -721,12 +726,13 @@ mod tests {
     }
 
     #[test]
-    fn shipped_fast_preset_changes_only_the_walks_and_votes() {
+    fn shipped_fast_preset_changes_only_the_walks_and_seeds() {
         let fast = Params::from_yaml(include_str!("../config/fast.yaml")).unwrap();
         let mut expected = Params::default();
         expected.filter.particles = 50;
         expected.detection.walk_top = 5;
         expected.detection.vote_seeds = 0;
+        expected.detection.seeds_per_pair = 1;
         assert_eq!(fast, expected);
     }
 

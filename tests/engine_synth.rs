@@ -133,7 +133,6 @@ fn distractors_between_the_sides() {
 /// the bottle's tone): it must be found (IoU >= 0.5) and its visible contour grouped
 /// (precision >= 0.9, recall >= 0.8 of the visible outline) in at least 8.
 #[test]
-#[ignore = "KNOWN FAILURE: with 30% of the outline faded the bottle is found in 9 of 10 scenes and grouped (P >= 0.9, R >= 0.8) in 6; run with --ignored"]
 fn thirty_percent_of_the_outline_missing() {
     let mut report = Vec::new();
     let mut grouped = 0;

@@ -123,7 +123,7 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
     let max_rot = p.filter.max_rotation_deg.to_radians();
     let model_angle = plan.tangent[1].atan2(plan.tangent[0]);
     let check = verify::Check::of(p);
-    // One seed per source-segment pair: its middle center.
+    // `seeds_per_pair` seeds per source-segment pair: its centers at 1/(k+1) .. k/(k+1).
     let mut by_pair: std::collections::BTreeMap<[usize; 2], Vec<u32>> = Default::default();
     for (i, c) in fd.centers.iter().enumerate() {
         let s = c.r / pk.r.max(1e-6);
@@ -132,8 +132,13 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
         }
     }
     let mut out: Vec<Seed> = Vec::new();
-    for list in by_pair.values() {
-        let ci = list[list.len() / 2];
+    let k = p.detection.seeds_per_pair.max(1);
+    let picks = by_pair.values().flat_map(|list| {
+        let mut at: Vec<u32> = (1..=k).map(|j| list[j * list.len() / (k + 1)]).collect();
+        at.dedup();
+        at
+    });
+    for ci in picks {
         let c = &fd.centers[ci as usize];
         // The rotations the center's axis implies (either way along it), and upright.
         let mut thetas: Vec<f64> = [1.0, -1.0]
