@@ -584,9 +584,13 @@ mod tests {
 
     /// The seeds of the apple's outline placed upright in a 400x300 frame.
     fn apple_seeds(upright: bool) -> Vec<Seed> {
+        apple_seeds_with(|d| d.upright_seeds = upright)
+    }
+
+    fn apple_seeds_with(tweak: impl FnOnce(&mut crate::params::DetectionParams)) -> Vec<Seed> {
         let mut p = Params::default();
-        p.detection.upright_seeds = upright;
         p.detection.vote_seeds = 0;
+        tweak(&mut p.detection);
         let m = crate::model::build_builtin("apple", &p.model).unwrap();
         let truth = Placement {
             t: [120.0, 60.0],
@@ -615,6 +619,22 @@ mod tests {
             grid: &grid,
         };
         seeds(&fd, &m, &Outline::of(&m, 50), &p)
+    }
+
+    #[test]
+    fn each_pair_seeds_at_several_of_its_centers() {
+        let one = apple_seeds_with(|d| d.seeds_per_pair = 1);
+        let three = apple_seeds_with(|d| d.seeds_per_pair = 3);
+        // More candidates: the best seed is at least as good, and some start elsewhere than
+        // at a pair's middle center.
+        let best = |v: &[Seed]| v.iter().map(|s| s.verdict.score).fold(0.0, f64::max);
+        assert!(best(&three) >= best(&one));
+        let middles: Vec<Option<u32>> = one.iter().map(|s| s.start.center).collect();
+        assert!(
+            three.iter().any(|s| !middles.contains(&s.start.center)),
+            "all {} seeds start at middles",
+            three.len()
+        );
     }
 
     #[test]
