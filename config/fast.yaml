@@ -1,7 +1,7 @@
 # A camera-rate preset: config/default.yaml with fewer particles, fewer walks, one seed per
-# symmetric pair and no Hough vote seeds, for live use (`detect --config config/fast.yaml`, `eval --config ...`; on the
-# node, the same keys with -p or in its params file). Every key not given here keeps its
-# default.
+# symmetric pair and no Hough vote seeds, for live use (`detect --config config/fast.yaml`,
+# `eval --config ...`; on the node, the same keys with -p or in its params file). Every key
+# not given here keeps its default.
 #
 # Measured on the ETHZ development split (eval --jobs 2, idle 2-core machine, 2026-12-16):
 #   defaults:     mean DR@0.4 FPPI 0.864, median 104 ms / p95 282 ms per image-model pair

@@ -75,7 +75,7 @@ fn along_outline(
         start = k + 1;
     }
     let (r0, r1) = run;
-    // At least half the segment: `r1 - r0` samples span `(r1 - r0 - 1) / last` of it.
+    // Every sample along but for one at an end.
     if r1 - r0 < ALONG_SAMPLES - 1 {
         return None;
     }
