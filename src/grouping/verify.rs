@@ -150,18 +150,32 @@ impl Outline {
     }
 }
 
+/// A segment as the support queries read it, stored once per cell it passes through so
+/// that a query reads memory in sequence.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    a: [f64; 2],
+    /// `b − a`.
+    d: [f64; 2],
+    /// `|b − a|²`.
+    l2: f64,
+    /// Unit direction.
+    u: [f64; 2],
+    /// Weight of the segment's support.
+    w: f64,
+    index: u32,
+}
+
 /// Segments bucketed by the grid cells they pass through.
 #[derive(Debug, Clone)]
 pub struct SegmentGrid<'a> {
     pub segments: &'a [Segment],
-    /// Unit directions of the segments.
-    dirs: Vec<[f64; 2]>,
     cell: f64,
     cols: usize,
     rows: usize,
-    cells: Vec<Vec<u32>>,
-    /// Weight of each segment's support: `strength^gamma` (1 for all when gamma is 0).
-    weights: Vec<f64>,
+    /// The entries of cell `k` (row-major) are `entries[starts[k]..starts[k + 1]]`.
+    entries: Vec<Entry>,
+    starts: Vec<u32>,
 }
 
 impl<'a> SegmentGrid<'a> {
@@ -169,8 +183,9 @@ impl<'a> SegmentGrid<'a> {
     pub fn new(segments: &'a [Segment], width: u32, height: u32, cell: f64) -> Self {
         let cols = ((width as f64 / cell).ceil() as usize).max(1);
         let rows = ((height as f64 / cell).ceil() as usize).max(1);
-        let mut cells = vec![Vec::new(); cols * rows];
         let clampc = |v: f64, n: usize| ((v / cell).floor().max(0.0) as usize).min(n - 1);
+        // (cell, segment) for every cell a segment passes through.
+        let mut keyed: Vec<(u32, u32)> = Vec::new();
         for (i, s) in segments.iter().enumerate() {
             let (x0, x1) = (
                 clampc(s.a[0].min(s.b[0]), cols),
@@ -188,19 +203,42 @@ impl<'a> SegmentGrid<'a> {
                 for cx in x0..=x1 {
                     let c = [(cx as f64 + 0.5) * cell, (cy as f64 + 0.5) * cell];
                     if crate::centers::point_segment_distance(c, s) <= reach {
-                        cells[cy * cols + cx].push(i as u32);
+                        keyed.push(((cy * cols + cx) as u32, i as u32));
                     }
                 }
             }
         }
+        keyed.sort_unstable();
+        let nkeys = cols * rows;
+        let mut starts = vec![0u32; nkeys + 1];
+        for &(k, _) in &keyed {
+            starts[k as usize + 1] += 1;
+        }
+        for k in 0..nkeys {
+            starts[k + 1] += starts[k];
+        }
+        let entries = keyed
+            .iter()
+            .map(|&(_, i)| {
+                let s = &segments[i as usize];
+                let d = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+                Entry {
+                    a: s.a,
+                    d,
+                    l2: d[0] * d[0] + d[1] * d[1],
+                    u: s.direction(),
+                    w: 1.0,
+                    index: i,
+                }
+            })
+            .collect();
         SegmentGrid {
             segments,
-            dirs: segments.iter().map(Segment::direction).collect(),
-            weights: vec![1.0; segments.len()],
             cell,
             cols,
             rows,
-            cells,
+            entries,
+            starts,
         }
     }
 
@@ -219,28 +257,47 @@ impl<'a> SegmentGrid<'a> {
             *s.select_nth_unstable_by(k, f64::total_cmp).1
         };
         let full = if full > 0.0 { full } else { 1.0 };
-        self.weights = self
+        let weights: Vec<f64> = self
             .segments
             .iter()
             .map(|s| (s.strength / full).clamp(0.0, 1.0).powf(gamma))
             .collect();
+        for e in &mut self.entries {
+            e.w = weights[e.index as usize];
+        }
         self
+    }
+
+    /// The cells within `radius` of `q`: columns `x0..x1`, rows `y0..y1` (half-open; empty
+    /// when `q` is that far off the grid).
+    fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
+        // `floor` by truncation: both ends are clamped at 0 first.
+        let lo = |v: f64, n: usize| {
+            let c = (v - radius) / self.cell;
+            if c > 0.0 { (c as usize).min(n) } else { 0 }
+        };
+        let hi = |v: f64, n: usize| {
+            let c = (v + radius) / self.cell;
+            if c >= 0.0 { (c as usize + 1).min(n) } else { 0 }
+        };
+        let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
+        let (y0, y1) = (lo(q[1], self.rows), hi(q[1], self.rows));
+        if x0 >= x1 || y0 >= y1 {
+            (0, 0, 0, 0)
+        } else {
+            (x0, x1, y0, y1)
+        }
     }
 
     /// Calls `f` with every segment whose box cell lies within `radius` of `q` (a segment may
     /// come more than once).
     pub fn near(&self, q: [f64; 2], radius: f64, mut f: impl FnMut(usize)) {
-        let lo = |v: f64, n: usize| (((v - radius) / self.cell).floor().max(0.0) as usize).min(n);
-        let hi = |v: f64, n: usize| {
-            (((v + radius) / self.cell).floor().max(-1.0) as isize).min(n as isize - 1)
-        };
-        let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
-        let (y0, y1) = (lo(q[1], self.rows), hi(q[1], self.rows));
-        for cy in y0 as isize..=y1 {
-            for cx in x0 as isize..=x1 {
-                for &i in &self.cells[cy as usize * self.cols + cx as usize] {
-                    f(i as usize);
-                }
+        let (x0, x1, y0, y1) = self.cells_near(q, radius);
+        for cy in y0..y1 {
+            let k = cy * self.cols;
+            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
+            for e in &self.entries[a..z] {
+                f(e.index as usize);
             }
         }
     }
@@ -248,16 +305,28 @@ impl<'a> SegmentGrid<'a> {
     /// Support of one point with unit tangent `t`: `max(0, 1 − d/τ)` over segments within
     /// `τ` whose orientation differs by less than the angle whose sine is `sin_tol`.
     pub fn point_support(&self, q: [f64; 2], t: [f64; 2], tau: f64, sin_tol: f64) -> f64 {
+        let (x0, x1, y0, y1) = self.cells_near(q, tau);
         let mut best: f64 = 0.0;
-        self.near(q, tau, |i| {
-            let s = &self.segments[i];
-            let d = self.dirs[i];
-            if (t[0] * d[1] - t[1] * d[0]).abs() > sin_tol {
-                return;
+        for cy in y0..y1 {
+            // The cells of one row are contiguous in `entries`.
+            let k = cy * self.cols;
+            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
+            for e in &self.entries[a..z] {
+                if (t[0] * e.u[1] - t[1] * e.u[0]).abs() > sin_tol {
+                    continue;
+                }
+                // `centers::point_segment_distance`, on the stored `b − a`.
+                let p = [q[0] - e.a[0], q[1] - e.a[1]];
+                let s = if e.l2 > 0.0 {
+                    ((p[0] * e.d[0] + p[1] * e.d[1]) / e.l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let r = [q[0] - (e.a[0] + s * e.d[0]), q[1] - (e.a[1] + s * e.d[1])];
+                let dist = (r[0] * r[0] + r[1] * r[1]).sqrt();
+                best = best.max((1.0 - dist / tau) * e.w);
             }
-            let dist = crate::centers::point_segment_distance(q, s);
-            best = best.max((1.0 - dist / tau) * self.weights[i]);
-        });
+        }
         best
     }
 }
@@ -818,8 +887,8 @@ mod tests {
         // A long diagonal is not listed in the far corners of its box.
         let diagonal = [Segment::new([0.0, 0.0], [319.0, 239.0])];
         let g = SegmentGrid::new(&diagonal, 320, 240, 16.0);
-        let listed = g.cells.iter().filter(|c| !c.is_empty()).count();
-        assert!(listed < 3 * g.cols, "{listed} of {} cells", g.cells.len());
+        let listed = g.entries.len();
+        assert!(listed < 3 * g.cols, "{listed} of {} cells", g.cols * g.rows);
         // Every query agrees with the brute-force maximum over all segments.
         for _ in 0..2000 {
             let q = pt(&mut rng);
