@@ -74,6 +74,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   max_detections: 10        # kept per image and model, best first
   nms_iou: 0.5              # weaker of two overlapping detections (IoU above this) dropped
   nms_containment: 0.8      # ... and one lying within (or around) a better one by this share of its area
+  box_vote_ratio: 0.85      # a kept box is the mean of the boxes it suppressed scoring >= this share of its score (1 = off)
+  box_vote_iou: 0.2         # ... of those overlapping it by at least this IoU
   min_score: 0.0            # detections below this score are not reported
   starts: 24                # starts (seed hypotheses) per model and image
   seeds_per_pair: 3         # seeds per symmetric segment pair: its center points at 1/(k+1) .. k/(k+1) of their run

@@ -301,6 +301,12 @@ pub struct DetectionParams {
     /// A detection lying within a better one (or around it) by more than this share of the
     /// smaller box's area is dropped too (1 = IoU only).
     pub nms_containment: f64,
+    /// Box voting (beyond the paper): a kept detection's box is the mean of its own and of
+    /// the boxes it suppressed that score at least this share of its score, weighted by how
+    /// far each scores above that share (1 = off: the kept box as it is).
+    pub box_vote_ratio: f64,
+    /// ... counting only suppressed boxes that overlap the kept one by at least this IoU.
+    pub box_vote_iou: f64,
     /// Detections scoring below this are not reported.
     pub min_score: f64,
     /// Starts (seed hypotheses) per model and image.
@@ -391,6 +397,8 @@ impl Default for DetectionParams {
             max_detections: 10,
             nms_iou: 0.5,
             nms_containment: 0.8,
+            box_vote_ratio: 0.85,
+            box_vote_iou: 0.2,
             min_score: 0.0,
             starts: 24,
             seeds_per_pair: 3,
@@ -619,6 +627,8 @@ impl Params {
         c.at_least("detection.max_detections", d.max_detections, 1);
         c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
         c.within("detection.nms_containment", d.nms_containment, 0.0, 1.0);
+        c.within("detection.box_vote_ratio", d.box_vote_ratio, 0.0, 1.0);
+        c.within("detection.box_vote_iou", d.box_vote_iou, 0.0, 1.0);
         c.at_least("detection.starts", d.starts, 1);
         c.at_least("detection.walk_top", d.walk_top, 1);
         c.at_least("detection.elastic_arcs", d.elastic_arcs, 1);

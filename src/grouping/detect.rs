@@ -535,19 +535,65 @@ fn greedy_nms(n: usize, limit: usize, suppressed: impl Fn(usize, usize) -> bool)
 }
 
 /// Greedy non-maximum suppression: best first, drop any a kept one `suppresses`, keep
-/// at most `max_detections` scoring at least `min_score`.
+/// at most `max_detections` scoring at least `min_score`. Each kept detection's box is then
+/// the vote of the hypotheses it suppressed ([`vote_box`]): a giraffe's neck bent more than
+/// the drawing's, or its legs spread wider, leaves rival placements of close score at
+/// somewhat different scales; their consensus locates the animal better than either one.
+/// The kept detection's score, segments and skeleton stay its own.
 pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
-    hyps.retain(|h| h.score >= p.detection.min_score);
+    let d = &p.detection;
+    hyps.retain(|h| h.score >= d.min_score);
     hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let kept = greedy_nms(hyps.len(), p.detection.max_detections, |k, i| {
-        hyps[k].model == hyps[i].model && suppresses(&hyps[k].bbox, &hyps[i].bbox, &p.detection)
-    });
-    let mut keep = vec![false; hyps.len()];
-    kept.into_iter().for_each(|i| keep[i] = true);
-    hyps.into_iter()
-        .zip(keep)
-        .filter_map(|(h, k)| k.then_some(h))
+    // Each kept detection with the boxes and scores of those it suppressed.
+    let mut kept: Vec<(Detection, Vec<([f64; 4], f64)>)> = Vec::new();
+    for h in hyps {
+        let by = kept
+            .iter()
+            .position(|(k, _)| k.model == h.model && suppresses(&k.bbox, &h.bbox, d));
+        match by {
+            Some(j) => kept[j].1.push((h.bbox, h.score)),
+            None if kept.len() < d.max_detections => kept.push((h, Vec::new())),
+            None => {}
+        }
+    }
+    kept.into_iter()
+        .map(|(mut k, voters)| {
+            k.bbox = vote_box(&k.bbox, k.score, &voters, d.box_vote_ratio, d.box_vote_iou);
+            k
+        })
         .collect()
+}
+
+/// Box voting: the mean of `kept` (scoring `score`) and of the `voters` (box, score) that
+/// overlap it by IoU at least `min_iou` and score at least `ratio * score`, each weighted
+/// by `s − ratio * score`. `ratio` 1 (or no such voter) leaves `kept` as it is.
+pub fn vote_box(
+    kept: &[f64; 4],
+    score: f64,
+    voters: &[([f64; 4], f64)],
+    ratio: f64,
+    min_iou: f64,
+) -> [f64; 4] {
+    let floor = ratio * score;
+    let own = score - floor;
+    if ratio >= 1.0 || own <= 0.0 {
+        return *kept;
+    }
+    let votes: Vec<&([f64; 4], f64)> = voters
+        .iter()
+        .filter(|(b, s)| *s >= floor && overlap(kept, b).0 >= min_iou)
+        .collect();
+    if votes.is_empty() {
+        return *kept;
+    }
+    let mut sum = kept.map(|v| v * own);
+    let mut total = own;
+    for (b, s) in votes {
+        let w = s - floor;
+        (0..4).for_each(|i| sum[i] += w * b[i]);
+        total += w;
+    }
+    sum.map(|v| v / total)
 }
 
 #[cfg(test)]
@@ -580,6 +626,53 @@ mod tests {
         assert!(!suppresses(&big, &apart, &d));
         d.nms_containment = 1.0;
         assert!(!suppresses(&big, &small, &d));
+    }
+
+    #[test]
+    fn a_kept_box_is_the_vote_of_the_close_rivals_it_suppressed() {
+        let kept = [0.0, 0.0, 10.0, 10.0];
+        // Ratio 0.8 of score 1.0: own weight 0.2; a rival at 0.9 weighs 0.1, one at 0.7 (below
+        // the share) and one that overlaps too little (IoU 0.16) count for nothing.
+        let rival = [3.0, 0.0, 13.0, 10.0];
+        let weak = [0.0, 0.0, 20.0, 20.0];
+        let inside = [2.0, 2.0, 6.0, 6.0];
+        let voters = [(rival, 0.9), (weak, 0.7), (inside, 0.95)];
+        let b = vote_box(&kept, 1.0, &voters, 0.8, 0.2);
+        let want = [1.0, 0.0, 11.0, 10.0]; // (0.2 * kept + 0.1 * rival) / 0.3
+        for i in 0..4 {
+            assert!((b[i] - want[i]).abs() < 1e-12, "{b:?}");
+        }
+        // Ratio 1 turns voting off; with no IoU floor the small box inside votes too.
+        assert_eq!(vote_box(&kept, 1.0, &voters, 1.0, 0.2), kept);
+        let all = vote_box(&kept, 1.0, &voters, 0.8, 0.0);
+        assert!((all[2] - (0.2 * 10.0 + 0.1 * 13.0 + 0.15 * 6.0) / 0.45).abs() < 1e-12);
+    }
+
+    #[test]
+    fn suppress_keeps_the_best_box_moved_by_its_rivals_and_its_own_score() {
+        let det = |bbox: [f64; 4], score: f64| Detection {
+            model: "m".into(),
+            score,
+            bbox,
+            segments: Vec::new(),
+            skeleton: Vec::new(),
+            evidence: Default::default(),
+        };
+        let mut p = Params::default();
+        p.detection.box_vote_ratio = 0.8;
+        p.detection.box_vote_iou = 0.2;
+        let hyps = vec![
+            det([3.0, 0.0, 13.0, 10.0], 0.9),
+            det([0.0, 0.0, 10.0, 10.0], 1.0),
+            det([50.0, 50.0, 60.0, 60.0], 0.5),
+        ];
+        let out = suppress(hyps.clone(), &p);
+        assert_eq!(out.len(), 2);
+        assert_eq!(out[0].score, 1.0);
+        assert!((out[0].bbox[0] - 1.0).abs() < 1e-12, "{:?}", out[0].bbox);
+        assert_eq!(out[1].bbox, [50.0, 50.0, 60.0, 60.0]);
+        p.detection.box_vote_ratio = 1.0;
+        assert_eq!(suppress(hyps, &p)[0].bbox, [0.0, 0.0, 10.0, 10.0]);
     }
 
     /// The seeds of the apple's outline placed upright in a 400x300 frame.
