@@ -545,7 +545,7 @@ pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
     hyps.retain(|h| h.score >= d.min_score);
     hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
     // Each kept detection with the boxes and scores of those it suppressed.
-    let mut kept: Vec<(Detection, Vec<([f64; 4], f64)>)> = Vec::new();
+    let mut kept: Vec<(Detection, Vec<Voter>)> = Vec::new();
     for h in hyps {
         let by = kept
             .iter()
@@ -564,13 +564,16 @@ pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
         .collect()
 }
 
+/// A suppressed hypothesis's box and score, as [`vote_box`] weighs it.
+pub type Voter = ([f64; 4], f64);
+
 /// Box voting: the mean of `kept` (scoring `score`) and of the `voters` (box, score) that
 /// overlap it by IoU at least `min_iou` and score at least `ratio * score`, each weighted
 /// by `s − ratio * score`. `ratio` 1 (or no such voter) leaves `kept` as it is.
 pub fn vote_box(
     kept: &[f64; 4],
     score: f64,
-    voters: &[([f64; 4], f64)],
+    voters: &[Voter],
     ratio: f64,
     min_iou: f64,
 ) -> [f64; 4] {
@@ -579,7 +582,7 @@ pub fn vote_box(
     if ratio >= 1.0 || own <= 0.0 {
         return *kept;
     }
-    let votes: Vec<&([f64; 4], f64)> = voters
+    let votes: Vec<&Voter> = voters
         .iter()
         .filter(|(b, s)| *s >= floor && overlap(kept, b).0 >= min_iou)
         .collect();
