@@ -312,22 +312,73 @@ impl<'a> SegmentGrid<'a> {
             let k = cy * self.cols;
             let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
             for e in &self.entries[a..z] {
-                if (t[0] * e.u[1] - t[1] * e.u[0]).abs() > sin_tol {
+                if e.turned(t, sin_tol) {
                     continue;
                 }
-                // `centers::point_segment_distance`, on the stored `b − a`.
-                let p = [q[0] - e.a[0], q[1] - e.a[1]];
-                let s = if e.l2 > 0.0 {
-                    ((p[0] * e.d[0] + p[1] * e.d[1]) / e.l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let r = [q[0] - (e.a[0] + s * e.d[0]), q[1] - (e.a[1] + s * e.d[1])];
-                let dist = (r[0] * r[0] + r[1] * r[1]).sqrt();
-                best = best.max((1.0 - dist / tau) * e.w);
+                best = best.max(e.support(q, tau));
             }
         }
         best
+    }
+
+    /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
+    /// segments near all of them are gathered, and their orientation tested, once.
+    pub fn shifted_supports(
+        &self,
+        q: [f64; 2],
+        t: [f64; 2],
+        tau: f64,
+        sin_tol: f64,
+        offsets: &[[f64; 2]],
+        out: &mut [f64],
+    ) {
+        let reach = offsets
+            .iter()
+            .map(|o| o[0].abs().max(o[1].abs()))
+            .fold(0.0, f64::max);
+        let (x0, x1, y0, y1) = self.cells_near(q, tau + reach);
+        let mut near: Vec<&Entry> = Vec::new();
+        for cy in y0..y1 {
+            let k = cy * self.cols;
+            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
+            near.extend(self.entries[a..z].iter().filter(|e| !e.turned(t, sin_tol)));
+        }
+        near.sort_unstable_by_key(|e| e.index);
+        near.dedup_by_key(|e| e.index);
+        for (o, slot) in offsets.iter().zip(out.iter_mut()) {
+            let x = [q[0] + o[0], q[1] + o[1]];
+            // The same maximum as a query at `x`: segments beyond `tau` add nothing.
+            *slot = near
+                .iter()
+                .fold(0.0, |best: f64, e| best.max(e.support(x, tau)));
+        }
+    }
+}
+
+impl Entry {
+    /// Whether the segment's orientation differs from the unit tangent `t` by more than the
+    /// angle whose sine is `sin_tol`.
+    #[inline]
+    fn turned(&self, t: [f64; 2], sin_tol: f64) -> bool {
+        (t[0] * self.u[1] - t[1] * self.u[0]).abs() > sin_tol
+    }
+
+    /// `(1 − d/τ) w`, `d` the distance from `q` to the segment (negative beyond `τ`).
+    #[inline]
+    fn support(&self, q: [f64; 2], tau: f64) -> f64 {
+        // `centers::point_segment_distance`, on the stored `b − a`.
+        let p = [q[0] - self.a[0], q[1] - self.a[1]];
+        let s = if self.l2 > 0.0 {
+            ((p[0] * self.d[0] + p[1] * self.d[1]) / self.l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let r = [
+            q[0] - (self.a[0] + s * self.d[0]),
+            q[1] - (self.a[1] + s * self.d[1]),
+        ];
+        let dist = (r[0] * r[0] + r[1] * r[1]).sqrt();
+        (1.0 - dist / tau) * self.w
     }
 }
 
@@ -606,6 +657,19 @@ pub fn elastic_fit(
         .collect();
     let arcs = e.arcs.clamp(1, n);
     let norm = (1.0 - clutter).max(1e-6);
+    // Each point's weighted support at each shift (`sup[i * states + j]`).
+    let offsets: Vec<[f64; 2]> = states
+        .iter()
+        .map(|&(ox, oy)| [ox as f64 * step, oy as f64 * step])
+        .collect();
+    let m = states.len();
+    let mut sup = vec![0.0; n * m];
+    for (i, row) in sup.chunks_mut(m).enumerate() {
+        let (q, t) = (placed.pts[i], placed.tans[i]);
+        grid.shifted_supports(q, t, placed.tau, check.sin_tol, &offsets, row);
+        let w = placed.weight(i);
+        row.iter_mut().for_each(|v| *v *= w);
+    }
     // Each arc's clutter-corrected support at each shift, less a hair per step of shift so
     // that ties keep the smallest.
     let gain: Vec<Vec<f64>> = (0..arcs)
@@ -614,13 +678,9 @@ pub fn elastic_fit(
             let len = range.len().max(1) as f64;
             states
                 .iter()
-                .map(|&(ox, oy)| {
-                    let off = [ox as f64 * step, oy as f64 * step];
-                    let s: f64 = range
-                        .clone()
-                        .map(|i| placed.support_at(grid, i, off, check.sin_tol))
-                        .sum::<f64>()
-                        / len;
+                .enumerate()
+                .map(|(j, &(ox, oy))| {
+                    let s: f64 = range.clone().map(|i| sup[i * m + j]).sum::<f64>() / len;
                     ((s - clutter) / norm).max(0.0) - 1e-9 * (ox.abs() + oy.abs()) as f64
                 })
                 .collect()
@@ -904,6 +964,16 @@ mod tests {
                 .map(|s| 1.0 - crate::centers::point_segment_distance(q, s) / tau)
                 .fold(0.0, f64::max);
             assert_eq!(grid.point_support(q, t, tau, 0.5), brute, "at {q:?}");
+            // Shifted queries gather once and agree with one query per shift, bit for bit.
+            let offsets: Vec<[f64; 2]> = (0..9)
+                .map(|_| [rng.random_range(-12.0..12.0), rng.random_range(-12.0..12.0)])
+                .collect();
+            let mut out = vec![f64::NAN; offsets.len()];
+            grid.shifted_supports(q, t, tau, 0.5, &offsets, &mut out);
+            for (o, got) in offsets.iter().zip(&out) {
+                let x = [q[0] + o[0], q[1] + o[1]];
+                assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
+            }
         }
     }
 
