@@ -342,6 +342,9 @@ pub struct DetectionParams {
     /// The final score is the verification-and-walk score times `1 − w + w·symmetry`,
     /// `symmetry` being how much of the placed skeleton center points back (0 = ignored).
     pub symmetry_weight: f64,
+    /// Final score times `1 − this × overshoot`, the share of the backing segments' length
+    /// that runs on past the outline (`verify::overshoot`; 0 = off).
+    pub overshoot_weight: f64,
     /// Also search each model seen from its other side ([`crate::model::ShapeModel::mirrored`]):
     /// its hypotheses compete with the model's own in non-maximum suppression.
     pub mirror: bool,
@@ -412,6 +415,7 @@ impl Default for DetectionParams {
             strength_gamma: 0.5,
             strength_reference: 0.9,
             symmetry_weight: 0.65,
+            overshoot_weight: 0.25,
             mirror: false,
             upright_seeds: true,
             vote_seeds: 24,
@@ -651,6 +655,7 @@ impl Params {
         c.at_least("detection.parts", d.parts, 1);
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
+        c.within("detection.overshoot_weight", d.overshoot_weight, 0.0, 1.0);
         c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
         c.within(
             "detection.strength_reference",

@@ -391,8 +391,17 @@ pub fn hypotheses(
         let elastic = fit.score;
         // Outline evidence times symmetry evidence: an outline backed by edges that do not
         // also face each other across the skeleton (Sect. 4) is most likely clutter.
+        // The elastically bent outline's backing segments, and how far they run past it.
+        let overshoot = {
+            let (rigid, tans) = outline.place(&verdict.placement);
+            let pts = fit.deform(&rigid);
+            let b = verify::bbox_of(&pts);
+            let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
+            verify::overshoot(fd.grid, &pts, &tans, tau, check.sin_tol)
+        };
         let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
-            * (1.0 - d.symmetry_weight + d.symmetry_weight * sym);
+            * (1.0 - d.symmetry_weight + d.symmetry_weight * sym)
+            * (1.0 - d.overshoot_weight * overshoot).max(0.0);
         let mut detection =
             super::contour::detection(fd, model, &outline, &walks, &verdict, &fit, score, p);
         detection.evidence = super::Evidence {
@@ -404,6 +413,7 @@ pub fn hypotheses(
             symmetry: sym,
             scale: verdict.placement.scale,
             arcs: verify::arc_supports(fd.grid, &outline, &verdict.placement, &check),
+            overshoot,
         };
         out.push(Hypothesis { detection, verdict });
     }

@@ -103,6 +103,10 @@ pub struct Evidence {
     /// Mean oriented support of each eighth of the placed outline, in outline order, with the
     /// outline's point weights (mean 1 over the whole outline, so an eighth may exceed 1).
     pub arcs: [f64; 8],
+    /// Share of the backing segments' length that runs on past the outline
+    /// (`verify::overshoot`).
+    #[serde(default)]
+    pub overshoot: f64,
 }
 
 /// Counts and timing of one frame.

@@ -724,6 +724,61 @@ pub fn elastic_fit(
     ElasticFit { score, shifts }
 }
 
+/// Samples per segment in [`overshoot`].
+const OVERSHOOT_SAMPLES: usize = 9;
+
+/// Overshoot of the segments backing a placed outline (beyond the paper, in the spirit of
+/// its grouping): of the total length of the segments that back some outline point (within
+/// `tau`, orientation within the tolerance), the share lying farther than `2 tau` from every
+/// outline point, judged at nine samples along each. An object's contour ends, or turns,
+/// where its outline does; a mug placed on a bottle's label is backed by the bottle's sides,
+/// which run on far past the mug's top and bottom, and a placement on a shelf by edges that
+/// cross the whole cupboard.
+pub fn overshoot(
+    grid: &SegmentGrid<'_>,
+    pts: &[[f64; 2]],
+    tans: &[[f64; 2]],
+    tau: f64,
+    sin_tol: f64,
+) -> f64 {
+    let mut backing: Vec<usize> = Vec::new();
+    for (q, t) in pts.iter().zip(tans) {
+        grid.near(*q, tau, |i| {
+            let s = &grid.segments[i];
+            let d = s.direction();
+            if (t[0] * d[1] - t[1] * d[0]).abs() <= sin_tol
+                && crate::centers::point_segment_distance(*q, s) <= tau
+            {
+                backing.push(i);
+            }
+        });
+    }
+    backing.sort_unstable();
+    backing.dedup();
+    let band = 4.0 * tau * tau;
+    let near_outline = |x: [f64; 2]| {
+        pts.iter()
+            .any(|p| (p[0] - x[0]) * (p[0] - x[0]) + (p[1] - x[1]) * (p[1] - x[1]) <= band)
+    };
+    let (mut beyond, mut total) = (0.0, 0.0);
+    for i in backing {
+        let s = &grid.segments[i];
+        let last = (OVERSHOOT_SAMPLES - 1) as f64;
+        let misses = (0..OVERSHOOT_SAMPLES)
+            .filter(|&k| {
+                let u = k as f64 / last;
+                !near_outline([
+                    s.a[0] + u * (s.b[0] - s.a[0]),
+                    s.a[1] + u * (s.b[1] - s.a[1]),
+                ])
+            })
+            .count();
+        beyond += s.length() * misses as f64 / OVERSHOOT_SAMPLES as f64;
+        total += s.length();
+    }
+    if total > 0.0 { beyond / total } else { 0.0 }
+}
+
 /// Mean oriented support of each eighth of a placed outline, in outline order.
 pub fn arc_supports(
     grid: &SegmentGrid<'_>,
@@ -975,6 +1030,43 @@ mod tests {
                 assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
             }
         }
+    }
+
+    #[test]
+    fn segments_running_on_past_the_outline_overshoot_it() {
+        // A 40 x 40 square outline, 160 points.
+        let mut pts = Vec::new();
+        let mut tans = Vec::new();
+        for k in 0..40 {
+            let u = k as f64;
+            pts.extend([[u, 0.0], [40.0, u], [40.0 - u, 40.0], [0.0, 40.0 - u]]);
+            tans.extend([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]);
+        }
+        let tau = 2.0;
+        let ov = |segs: &[Segment]| {
+            let grid = SegmentGrid::new(segs, 200, 200, 16.0);
+            overshoot(&grid, &pts, &tans, tau, 0.5)
+        };
+        // The square's own sides: nothing beyond.
+        let own = [
+            Segment::new([0.0, 0.0], [40.0, 0.0]),
+            Segment::new([40.0, 0.0], [40.0, 40.0]),
+        ];
+        assert_eq!(ov(&own), 0.0);
+        // A left side that runs on 40 px below the square (80 long): the 4 samples past
+        // y = 44 miss (y = 50, 60, 70, 80), 4 of 9 of its 80 px; the top side adds 40 px.
+        let long = [
+            Segment::new([0.0, 0.0], [0.0, 80.0]),
+            Segment::new([0.0, 0.0], [40.0, 0.0]),
+        ];
+        let want = 80.0 * 4.0 / 9.0 / 120.0;
+        assert!((ov(&long) - want).abs() < 1e-12, "{}", ov(&long));
+        // A segment backing nothing (far away, or across the outline) does not count.
+        let stray = [
+            Segment::new([0.0, 0.0], [40.0, 0.0]),
+            Segment::new([100.0, 100.0], [150.0, 100.0]),
+        ];
+        assert_eq!(ov(&stray), 0.0);
     }
 
     #[test]
