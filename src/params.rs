@@ -345,6 +345,10 @@ pub struct DetectionParams {
     /// Final score times `1 − this × overshoot`, the share of the backing segments' length
     /// that runs on past the outline (`verify::overshoot`; 0 = off).
     pub overshoot_weight: f64,
+    /// Final score times `(1 − clutter)^this`: the verification's clutter-normalised score
+    /// `(s − c) / (1 − c)` becomes the excess of support over clutter `s − c` at 1, stays
+    /// normalised at 0.
+    pub clutter_power: f64,
     /// Also search each model seen from its other side ([`crate::model::ShapeModel::mirrored`]):
     /// its hypotheses compete with the model's own in non-maximum suppression.
     pub mirror: bool,
@@ -416,6 +420,7 @@ impl Default for DetectionParams {
             strength_reference: 0.9,
             symmetry_weight: 0.65,
             overshoot_weight: 0.25,
+            clutter_power: 1.0,
             mirror: false,
             upright_seeds: true,
             vote_seeds: 24,
@@ -656,6 +661,7 @@ impl Params {
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
         c.within("detection.overshoot_weight", d.overshoot_weight, 0.0, 1.0);
+        c.non_negative("detection.clutter_power", d.clutter_power);
         c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
         c.within(
             "detection.strength_reference",

@@ -399,9 +399,15 @@ pub fn hypotheses(
             let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
             verify::overshoot(fd.grid, &pts, &tans, tau, check.sin_tol)
         };
+        // The elastic score is normalised by the headroom above clutter, `1 − c`; taken back
+        // by `clutter_power` 1 it is the plain excess of support over clutter, so that a
+        // placement in heavy clutter, whose support is the least telling, ranks lower.
         let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
             * (1.0 - d.symmetry_weight + d.symmetry_weight * sym)
-            * (1.0 - d.overshoot_weight * overshoot).max(0.0);
+            * (1.0 - d.overshoot_weight * overshoot).max(0.0)
+            * (1.0 - verdict.clutter)
+                .clamp(0.0, 1.0)
+                .powf(d.clutter_power);
         let mut detection =
             super::contour::detection(fd, model, &outline, &walks, &verdict, &fit, score, p);
         detection.evidence = super::Evidence {
