@@ -747,13 +747,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_fast_preset_changes_only_the_walks_and_seeds() {
+    fn shipped_fast_preset_changes_only_the_walks_and_vote_seeds() {
         let fast = Params::from_yaml(include_str!("../config/fast.yaml")).unwrap();
         let mut expected = Params::default();
         expected.filter.particles = 50;
         expected.detection.walk_top = 5;
         expected.detection.vote_seeds = 0;
-        expected.detection.seeds_per_pair = 1;
         assert_eq!(fast, expected);
     }
 
