@@ -319,7 +319,10 @@ pub fn hypotheses(
             }
         }
     }
-    placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
+    // The walks start from the best placements by the final score's measure of the outline:
+    // its support above clutter (`clutter_power`).
+    let key = |v: &Verdict| v.score * (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power);
+    placed.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
     let boxes: Vec<[f64; 4]> = placed
         .iter()
         .map(|(_, v)| verify::bbox_of(&outline.place(&v.placement).0))
