@@ -79,6 +79,13 @@ pub fn placements(
     let l0 = range[0].max(1e-9).ln();
     // Position bins are `vote_cell` of the placed model's height at the bin's scale.
     let cell_at = |sb: i64| d.vote_cell * model.height * (l0 + (sb as f64 + 0.5) * lstep).exp();
+    // The cell of every scale bin the range spans, computed once (not once per vote).
+    let top = ((range[1].max(1e-9).ln() - l0) / lstep).floor().max(0.0) as i64 + 1;
+    let cells: Vec<f64> = (0..=top).map(cell_at).collect();
+    let cell_of = |sb: i64| match usize::try_from(sb).ok().and_then(|i| cells.get(i)) {
+        Some(&c) => c,
+        None => cell_at(sb),
+    };
     let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
     for c in centers {
         let axis = c.axis[1].atan2(c.axis[0]);
@@ -89,7 +96,7 @@ pub fn placements(
             }
             let ls = s.ln();
             let sb = ((ls - l0) / lstep).floor() as i64;
-            let cell = cell_at(sb);
+            let cell = cell_of(sb);
             for flip in [0.0, std::f64::consts::PI] {
                 let theta = wrap(axis + flip - rd.phi);
                 if theta.abs() > max_rot {
