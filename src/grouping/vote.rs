@@ -94,11 +94,16 @@ pub fn placements(
             if s < range[0] || s > range[1] {
                 continue;
             }
+            // The readings within the rotation bound (either way along the axis); the scale
+            // bin only for a reading that votes.
+            let thetas = [0.0, std::f64::consts::PI].map(|flip| wrap(axis + flip - rd.phi));
+            if thetas.iter().all(|t| t.abs() > max_rot) {
+                continue;
+            }
             let ls = s.ln();
             let sb = ((ls - l0) / lstep).floor() as i64;
             let cell = cell_of(sb);
-            for flip in [0.0, std::f64::consts::PI] {
-                let theta = wrap(axis + flip - rd.phi);
+            for theta in thetas {
                 if theta.abs() > max_rot {
                     continue;
                 }
