@@ -190,14 +190,27 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
         }
         let close = kept.iter().any(|k| {
             let (a, b) = (k.start.pose, s.start.pose);
-            let ratio = a[2] / b[2];
-            (a[0] - b[0]).hypot(a[1] - b[1]) < 0.5 * a[2].min(b[2]) && (0.7..1.43).contains(&ratio)
+            (0.7..1.43).contains(&(a[2] / b[2]))
+                && closer_than([a[0] - b[0], a[1] - b[1]], 0.5 * a[2].min(b[2]))
         });
         if !close {
             kept.push(s);
         }
     }
     kept
+}
+
+/// Whether `|d| < h`, as `hypot` decides it, with a squared comparison away from the
+/// boundary (the seeds' suppression makes this test for every pair of seeds).
+fn closer_than(d: [f64; 2], h: f64) -> bool {
+    let (d2, h2) = (d[0] * d[0] + d[1] * d[1], h * h);
+    if d2 < h2 * (1.0 - 1e-9) {
+        true
+    } else if d2 > h2 * (1.0 + 1e-9) {
+        false
+    } else {
+        d[0].hypot(d[1]) < h
+    }
 }
 
 /// Runs one particle set and forwards its steps to the observer.
@@ -648,6 +661,23 @@ mod tests {
         assert!(!suppresses(&big, &apart, &d));
         d.nms_containment = 1.0;
         assert!(!suppresses(&big, &small, &d));
+    }
+
+    #[test]
+    fn closer_than_agrees_with_hypot() {
+        assert!(closer_than([3.0, 4.0], 5.0 + 1e-12));
+        assert!(!closer_than([3.0, 4.0], 5.0));
+        assert!(closer_than([0.0, 0.0], 1.0));
+        assert!(!closer_than([0.0, 0.0], 0.0));
+        assert!(!closer_than([10.0, 0.0], 9.0));
+        for k in 0..1000 {
+            let (x, y, h) = (
+                k as f64 * 0.37 - 180.0,
+                k as f64 * 0.11 - 50.0,
+                k as f64 * 0.2,
+            );
+            assert_eq!(closer_than([x, y], h), x.hypot(y) < h, "{x} {y} {h}");
+        }
     }
 
     #[test]
