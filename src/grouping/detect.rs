@@ -291,7 +291,11 @@ pub struct Hypothesis {
 /// the outline's verification is what ranks hypotheses across images; then the particle
 /// filter walks the skeleton only from the `walk_top` best placements left after
 /// non-maximum suppression, grouping their contours (Sects. 3 to 6). A walk whose fit
-/// explains the outline better than its placement replaces it.
+/// explains the outline better than its placement replaces it. The score of a hypothesis:
+/// its elastic outline support above the clutter of its box (`clutter_power`), times the
+/// share of its skeleton that center points back (`symmetry_weight`, the paper's local
+/// symmetry), times `1 − overshoot_weight × overshoot` (its backing segments running on
+/// past the outline, [`verify::overshoot`]).
 pub fn hypotheses(
     fd: &FrameData<'_>,
     model: &ShapeModel,
