@@ -53,6 +53,14 @@ impl Segment {
         }
     }
 
+    /// The point at fraction `u` of the way from `a` to `b`.
+    pub fn at(&self, u: f64) -> [f64; 2] {
+        [
+            self.a[0] + u * (self.b[0] - self.a[0]),
+            self.a[1] + u * (self.b[1] - self.a[1]),
+        ]
+    }
+
     /// Midpoint.
     pub fn midpoint(&self) -> [f64; 2] {
         [(self.a[0] + self.b[0]) / 2.0, (self.a[1] + self.b[1]) / 2.0]

@@ -164,9 +164,7 @@ pub fn rasterise(segments: &[Segment]) -> Vec<[i64; 2]> {
     for s in segments {
         let steps = (s.length() * 2.0).ceil().max(1.0) as usize;
         for k in 0..=steps {
-            let t = k as f64 / steps as f64;
-            let x = s.a[0] + t * (s.b[0] - s.a[0]);
-            let y = s.a[1] + t * (s.b[1] - s.a[1]);
+            let [x, y] = s.at(k as f64 / steps as f64);
             pixels.push([x.round() as i64, y.round() as i64]);
         }
     }
