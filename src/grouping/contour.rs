@@ -14,7 +14,7 @@
 
 use super::Detection;
 use super::detect::FrameData;
-use super::verify::{ElasticFit, Outline, SegmentGrid, Verdict, bbox_of};
+use super::verify::{Bent, Outline, SegmentGrid, Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
 use crate::params::Params;
@@ -41,13 +41,7 @@ fn along_outline(
 ) -> Option<(usize, Segment)> {
     let d = s.direction();
     let last = ALONG_SAMPLES - 1;
-    let at = |k: usize| {
-        let u = k as f64 / last as f64;
-        [
-            s.a[0] + u * (s.b[0] - s.a[0]),
-            s.a[1] + u * (s.b[1] - s.a[1]),
-        ]
-    };
+    let at = |k: usize| s.at(k as f64 / last as f64);
     let nearest_along = |q: [f64; 2]| {
         let mut best: Option<(f64, usize)> = None;
         for (i, (p, t)) in pts.iter().zip(tans).enumerate() {
@@ -176,23 +170,18 @@ fn nearest(pts: &[[f64; 2]], q: [f64; 2]) -> usize {
         .unwrap_or(0)
 }
 
-/// Builds the detection of one hypothesis.
-#[allow(clippy::too_many_arguments)]
+/// Builds the detection of one hypothesis, along its outline as its elastic fit bends it.
 pub fn detection(
     fd: &FrameData<'_>,
     model: &ShapeModel,
-    outline: &Outline,
+    bent: &Bent,
     walks: &[(usize, Walk)],
     verdict: &Verdict,
-    fit: &ElasticFit,
     score: f64,
     p: &Params,
 ) -> Detection {
-    let (rigid, tans) = outline.place(&verdict.placement);
     // The outline as the elastic fit bends it: each arc where the edges back it best.
-    let pts = fit.deform(&rigid);
-    let ob = bbox_of(&pts);
-    let tau = (p.detection.verify_tolerance * (ob[2] - ob[0]).hypot(ob[3] - ob[1])).max(1.5);
+    let (rigid, pts, tans, ob, tau) = (&bent.rigid, &bent.pts, &bent.tans, bent.bbox, bent.tau);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
     // Walk segments, in walk order.
     let mut walked: Vec<usize> = Vec::new();
@@ -212,17 +201,17 @@ pub fn detection(
     // (outline index, segment, its piece along the outline)
     let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
     for &s in &walked {
-        if let Some((i, piece)) = along_outline(&fd.segments[s], &pts, &tans, 2.0 * tau, sin_tol) {
+        if let Some((i, piece)) = along_outline(&fd.segments[s], pts, tans, 2.0 * tau, sin_tol) {
             chosen.push((i, s, piece));
         }
     }
-    let more = along_curve(fd, &pts, &tans, tau, sin_tol, &chosen);
+    let more = along_curve(fd, pts, tans, tau, sin_tol, &chosen);
     chosen.extend(more);
     chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
     // The borders of the shape's holes (a mug handle's inner side), each point moved with
     // the arc of the outline point nearest to it: their segments follow the outer contour's.
     let shifted = |q: [f64; 2]| {
-        let i = nearest(&rigid, q);
+        let i = nearest(rigid, q);
         [
             q[0] + pts[i][0] - rigid[i][0],
             q[1] + pts[i][1] - rigid[i][1],

@@ -338,15 +338,19 @@ pub fn hypotheses(
     }
     // The walks start from the best placements by the final score's measure of the outline:
     // its support above clutter (`clutter_power`).
-    let key = |v: &Verdict| v.score * (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power);
+    let above_clutter = |v: &Verdict| (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power);
+    let key = |v: &Verdict| v.score * above_clutter(v);
     placed.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
     let boxes: Vec<[f64; 4]> = placed
         .iter()
         .map(|(_, v)| verify::bbox_of(&outline.place(&v.placement).0))
         .collect();
-    let kept = greedy_nms(boxes.len(), d.walk_top, |k, i| {
+    let kept: Vec<usize> = greedy_nms(boxes.len(), d.walk_top, |k, i| {
         iou(&boxes[k], &boxes[i]) > d.nms_iou
-    });
+    })
+    .into_iter()
+    .map(|(k, _)| k)
+    .collect();
     let range = scale_range(model, fd.height, p);
     let main_plan = PathPlan::of(&model.paths[0]);
     let pk0 = model.paths[0].points[main_plan.k0];
@@ -412,24 +416,16 @@ pub fn hypotheses(
         // Outline evidence times symmetry evidence: an outline backed by edges that do not
         // also face each other across the skeleton (Sect. 4) is most likely clutter.
         // The elastically bent outline's backing segments, and how far they run past it.
-        let overshoot = {
-            let (rigid, tans) = outline.place(&verdict.placement);
-            let pts = fit.deform(&rigid);
-            let b = verify::bbox_of(&pts);
-            let tau = (check.tol * (b[2] - b[0]).hypot(b[3] - b[1])).max(1.5);
-            verify::overshoot(fd.grid, &pts, &tans, tau, check.sin_tol)
-        };
+        let bent = fit.bend(&outline, &verdict.placement, check.tol);
+        let overshoot = verify::overshoot(fd.grid, &bent.pts, &bent.tans, bent.tau, check.sin_tol);
         // The elastic score is normalised by the headroom above clutter, `1 − c`; taken back
         // by `clutter_power` 1 it is the plain excess of support over clutter, so that a
         // placement in heavy clutter, whose support is the least telling, ranks lower.
         let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
             * (1.0 - d.symmetry_weight + d.symmetry_weight * sym)
             * (1.0 - d.overshoot_weight * overshoot).max(0.0)
-            * (1.0 - verdict.clutter)
-                .clamp(0.0, 1.0)
-                .powf(d.clutter_power);
-        let mut detection =
-            super::contour::detection(fd, model, &outline, &walks, &verdict, &fit, score, p);
+            * above_clutter(&verdict);
+        let mut detection = super::contour::detection(fd, model, &bent, &walks, &verdict, score, p);
         detection.evidence = super::Evidence {
             outline: verdict.score,
             elastic,
@@ -555,16 +551,21 @@ pub fn suppresses(better: &[f64; 4], other: &[f64; 4], d: &crate::params::Detect
     iou > d.nms_iou || contained > d.nms_containment
 }
 
-/// Greedy non-maximum suppression over `n` items sorted best first: the indices of at most
-/// `limit` items, each kept unless `suppressed(kept, item)` holds for one already kept.
-fn greedy_nms(n: usize, limit: usize, suppressed: impl Fn(usize, usize) -> bool) -> Vec<usize> {
-    let mut kept: Vec<usize> = Vec::new();
+/// Greedy non-maximum suppression over `n` items sorted best first: at most `limit` items,
+/// each kept unless `suppressed(kept, item)` holds for one already kept, and with each kept
+/// item the items it was the first to suppress (the items past the limit that no kept one
+/// suppresses are dropped).
+fn greedy_nms(
+    n: usize,
+    limit: usize,
+    suppressed: impl Fn(usize, usize) -> bool,
+) -> Vec<(usize, Vec<usize>)> {
+    let mut kept: Vec<(usize, Vec<usize>)> = Vec::new();
     for i in 0..n {
-        if kept.len() >= limit {
-            break;
-        }
-        if !kept.iter().any(|&k| suppressed(k, i)) {
-            kept.push(i);
+        match kept.iter().position(|(k, _)| suppressed(*k, i)) {
+            Some(j) => kept[j].1.push(i),
+            None if kept.len() < limit => kept.push((i, Vec::new())),
+            None => {}
         }
     }
     kept
@@ -580,22 +581,24 @@ pub fn suppress(mut hyps: Vec<Detection>, p: &Params) -> Vec<Detection> {
     let d = &p.detection;
     hyps.retain(|h| h.score >= d.min_score);
     hyps.sort_by(|a, b| b.score.total_cmp(&a.score));
-    // Each kept detection with the boxes and scores of those it suppressed.
-    let mut kept: Vec<(Detection, Vec<Voter>)> = Vec::new();
-    for h in hyps {
-        let by = kept
-            .iter()
-            .position(|(k, _)| k.model == h.model && suppresses(&k.bbox, &h.bbox, d));
-        match by {
-            Some(j) => kept[j].1.push((h.bbox, h.score)),
-            None if kept.len() < d.max_detections => kept.push((h, Vec::new())),
-            None => {}
-        }
-    }
+    let kept = greedy_nms(hyps.len(), d.max_detections, |k, i| {
+        hyps[k].model == hyps[i].model && suppresses(&hyps[k].bbox, &hyps[i].bbox, d)
+    });
     kept.into_iter()
-        .map(|(mut k, voters)| {
-            k.bbox = vote_box(&k.bbox, k.score, &voters, d.box_vote_ratio, d.box_vote_iou);
-            k
+        .map(|(k, rivals)| {
+            let voters: Vec<Voter> = rivals
+                .iter()
+                .map(|&i| (hyps[i].bbox, hyps[i].score))
+                .collect();
+            let mut det = hyps[k].clone();
+            det.bbox = vote_box(
+                &det.bbox,
+                det.score,
+                &voters,
+                d.box_vote_ratio,
+                d.box_vote_iou,
+            );
+            det
         })
         .collect()
 }

@@ -321,6 +321,28 @@ impl<'a> SegmentGrid<'a> {
         best
     }
 
+    /// Calls `f` with every segment that backs a point `q` with unit tangent `t`: within
+    /// `tau` of it, orientation within the tolerance (a segment may come more than once).
+    pub fn backing(
+        &self,
+        q: [f64; 2],
+        t: [f64; 2],
+        tau: f64,
+        sin_tol: f64,
+        mut f: impl FnMut(usize),
+    ) {
+        let (x0, x1, y0, y1) = self.cells_near(q, tau);
+        for cy in y0..y1 {
+            let k = cy * self.cols;
+            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
+            for e in &self.entries[a..z] {
+                if !e.turned(t, sin_tol) && e.distance(q) <= tau {
+                    f(e.index as usize);
+                }
+            }
+        }
+    }
+
     /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
     /// segments near all of them are gathered, and their orientation tested, once.
     pub fn shifted_supports(
@@ -366,6 +388,12 @@ impl Entry {
     /// `(1 − d/τ) w`, `d` the distance from `q` to the segment (negative beyond `τ`).
     #[inline]
     fn support(&self, q: [f64; 2], tau: f64) -> f64 {
+        (1.0 - self.distance(q) / tau) * self.w
+    }
+
+    /// Distance from `q` to the segment.
+    #[inline]
+    fn distance(&self, q: [f64; 2]) -> f64 {
         // `centers::point_segment_distance`, on the stored `b − a`.
         let p = [q[0] - self.a[0], q[1] - self.a[1]];
         let s = if self.l2 > 0.0 {
@@ -377,8 +405,7 @@ impl Entry {
             q[0] - (self.a[0] + s * self.d[0]),
             q[1] - (self.a[1] + s * self.d[1]),
         ];
-        let dist = (r[0] * r[0] + r[1] * r[1]).sqrt();
-        (1.0 - dist / tau) * self.w
+        (r[0] * r[0] + r[1] * r[1]).sqrt()
     }
 }
 
@@ -440,11 +467,17 @@ struct Placed<'o> {
     tau: f64,
 }
 
+/// The verification's distance tolerance for an outline placed with box `bbox`: `tol`
+/// times the box diagonal, at least 1.5 px.
+pub fn tolerance(tol: f64, bbox: &[f64; 4]) -> f64 {
+    (tol * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1])).max(1.5)
+}
+
 impl<'o> Placed<'o> {
     fn of(outline: &'o Outline, pl: &Placement, check: &Check) -> Self {
         let (pts, tans) = outline.place(pl);
         let bbox = bbox_of(&pts);
-        let tau = (check.tol * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1])).max(1.5);
+        let tau = tolerance(check.tol, &bbox);
         Placed {
             pts,
             tans,
@@ -459,16 +492,13 @@ impl<'o> Placed<'o> {
         self.weights.get(i).copied().unwrap_or(1.0)
     }
 
-    /// Weighted oriented support of point `i` shifted by `off`.
-    fn support_at(&self, grid: &SegmentGrid<'_>, i: usize, off: [f64; 2], sin_tol: f64) -> f64 {
-        let q = [self.pts[i][0] + off[0], self.pts[i][1] + off[1]];
-        self.weight(i) * grid.point_support(q, self.tans[i], self.tau, sin_tol)
-    }
-
     /// Weighted oriented support of each placed point.
     fn supports(&self, grid: &SegmentGrid<'_>, check: &Check) -> Vec<f64> {
         (0..self.pts.len())
-            .map(|i| self.support_at(grid, i, [0.0, 0.0], check.sin_tol))
+            .map(|i| {
+                self.weight(i)
+                    * grid.point_support(self.pts[i], self.tans[i], self.tau, check.sin_tol)
+            })
             .collect()
     }
 }
@@ -585,7 +615,36 @@ pub struct ElasticFit {
     pub shifts: Vec<[f64; 2]>,
 }
 
+/// An outline placed and bent by its elastic fit ([`ElasticFit::bend`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bent {
+    /// The placed outline points before the fit moves them.
+    pub rigid: Vec<[f64; 2]>,
+    /// The points with each arc moved by its shift.
+    pub pts: Vec<[f64; 2]>,
+    /// Unit tangents (the placement's; a shift does not turn an arc).
+    pub tans: Vec<[f64; 2]>,
+    /// Box of `pts`.
+    pub bbox: [f64; 4],
+    /// The distance tolerance there ([`tolerance`]).
+    pub tau: f64,
+}
+
 impl ElasticFit {
+    /// `outline` placed by `pl` and bent by this fit, with the tolerance `tol` of its box.
+    pub fn bend(&self, outline: &Outline, pl: &Placement, tol: f64) -> Bent {
+        let (rigid, tans) = outline.place(pl);
+        let pts = self.deform(&rigid);
+        let bbox = bbox_of(&pts);
+        Bent {
+            tau: tolerance(tol, &bbox),
+            rigid,
+            pts,
+            tans,
+            bbox,
+        }
+    }
+
     /// The placed outline points with each arc moved by its shift (unchanged if no shifts).
     pub fn deform(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let (n, arcs) = (pts.len(), self.shifts.len());
@@ -743,15 +802,7 @@ pub fn overshoot(
 ) -> f64 {
     let mut backing: Vec<usize> = Vec::new();
     for (q, t) in pts.iter().zip(tans) {
-        grid.near(*q, tau, |i| {
-            let s = &grid.segments[i];
-            let d = s.direction();
-            if (t[0] * d[1] - t[1] * d[0]).abs() <= sin_tol
-                && crate::centers::point_segment_distance(*q, s) <= tau
-            {
-                backing.push(i);
-            }
-        });
+        grid.backing(*q, *t, tau, sin_tol, |i| backing.push(i));
     }
     backing.sort_unstable();
     backing.dedup();
@@ -765,13 +816,7 @@ pub fn overshoot(
         let s = &grid.segments[i];
         let last = (OVERSHOOT_SAMPLES - 1) as f64;
         let misses = (0..OVERSHOOT_SAMPLES)
-            .filter(|&k| {
-                let u = k as f64 / last;
-                !near_outline([
-                    s.a[0] + u * (s.b[0] - s.a[0]),
-                    s.a[1] + u * (s.b[1] - s.a[1]),
-                ])
-            })
+            .filter(|&k| !near_outline(s.at(k as f64 / last)))
             .count();
         beyond += s.length() * misses as f64 / OVERSHOOT_SAMPLES as f64;
         total += s.length();
