@@ -289,36 +289,30 @@ impl<'a> SegmentGrid<'a> {
         }
     }
 
+    /// The entries of the cells within `radius` of `q`, row by row (a segment may come more
+    /// than once: once per cell it passes through).
+    fn entries_near(&self, q: [f64; 2], radius: f64) -> impl Iterator<Item = &Entry> {
+        let (x0, x1, y0, y1) = self.cells_near(q, radius);
+        // The cells of one row are contiguous in `entries`.
+        (y0..y1).flat_map(move |cy| {
+            let k = cy * self.cols;
+            &self.entries[self.starts[k + x0] as usize..self.starts[k + x1] as usize]
+        })
+    }
+
     /// Calls `f` with every segment whose box cell lies within `radius` of `q` (a segment may
     /// come more than once).
     pub fn near(&self, q: [f64; 2], radius: f64, mut f: impl FnMut(usize)) {
-        let (x0, x1, y0, y1) = self.cells_near(q, radius);
-        for cy in y0..y1 {
-            let k = cy * self.cols;
-            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
-            for e in &self.entries[a..z] {
-                f(e.index as usize);
-            }
-        }
+        self.entries_near(q, radius)
+            .for_each(|e| f(e.index as usize));
     }
 
     /// Support of one point with unit tangent `t`: `max(0, 1 − d/τ)` over segments within
     /// `τ` whose orientation differs by less than the angle whose sine is `sin_tol`.
     pub fn point_support(&self, q: [f64; 2], t: [f64; 2], tau: f64, sin_tol: f64) -> f64 {
-        let (x0, x1, y0, y1) = self.cells_near(q, tau);
-        let mut best: f64 = 0.0;
-        for cy in y0..y1 {
-            // The cells of one row are contiguous in `entries`.
-            let k = cy * self.cols;
-            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
-            for e in &self.entries[a..z] {
-                if e.turned(t, sin_tol) {
-                    continue;
-                }
-                best = best.max(e.support(q, tau));
-            }
-        }
-        best
+        self.entries_near(q, tau)
+            .filter(|e| !e.turned(t, sin_tol))
+            .fold(0.0, |best: f64, e| best.max(e.support(q, tau)))
     }
 
     /// Calls `f` with every segment that backs a point `q` with unit tangent `t`: within
@@ -331,16 +325,9 @@ impl<'a> SegmentGrid<'a> {
         sin_tol: f64,
         mut f: impl FnMut(usize),
     ) {
-        let (x0, x1, y0, y1) = self.cells_near(q, tau);
-        for cy in y0..y1 {
-            let k = cy * self.cols;
-            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
-            for e in &self.entries[a..z] {
-                if !e.turned(t, sin_tol) && e.distance(q) <= tau {
-                    f(e.index as usize);
-                }
-            }
-        }
+        self.entries_near(q, tau)
+            .filter(|e| !e.turned(t, sin_tol) && e.distance(q) <= tau)
+            .for_each(|e| f(e.index as usize));
     }
 
     /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
@@ -358,13 +345,10 @@ impl<'a> SegmentGrid<'a> {
             .iter()
             .map(|o| o[0].abs().max(o[1].abs()))
             .fold(0.0, f64::max);
-        let (x0, x1, y0, y1) = self.cells_near(q, tau + reach);
-        let mut near: Vec<&Entry> = Vec::new();
-        for cy in y0..y1 {
-            let k = cy * self.cols;
-            let (a, z) = (self.starts[k + x0] as usize, self.starts[k + x1] as usize);
-            near.extend(self.entries[a..z].iter().filter(|e| !e.turned(t, sin_tol)));
-        }
+        let mut near: Vec<&Entry> = self
+            .entries_near(q, tau + reach)
+            .filter(|e| !e.turned(t, sin_tol))
+            .collect();
         near.sort_unstable_by_key(|e| e.index);
         near.dedup_by_key(|e| e.index);
         for (o, slot) in offsets.iter().zip(out.iter_mut()) {
