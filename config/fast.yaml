@@ -4,10 +4,11 @@
 # default.
 #
 # Measured on the ETHZ development split (eval, idle 2-core machine, 2026-12-16):
-#   defaults:     mean DR@0.4 FPPI 0.896, median 82 ms / p95 216 ms per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.873, median 47 ms / p95 113 ms per image-model pair
+#   defaults:     mean DR@0.4 FPPI 0.896, median 79 ms / p95 218 ms per image-model pair
+#   this preset:  mean DR@0.4 FPPI 0.873, median 42 ms / p95 106 ms per image-model pair
 #                 (--jobs 1: one core; with one seed per symmetric pair instead of three,
-#                 detection.seeds_per_pair 1: 0.835 at 41 ms)
+#                 detection.seeds_per_pair 1: 0.835 at 41 ms, measured before the release
+#                 build compiled the crate in one codegen unit)
 filter:
   particles: 50             # the paper's 100 halved: the walks start from verified placements
 detection:
