@@ -77,7 +77,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   box_vote_ratio: 0.85      # a kept box is the mean of the boxes it suppressed scoring >= this share of its score (1 = off)
   box_vote_iou: 0.2         # ... of those overlapping it by at least this IoU
   min_score: 0.0            # detections below this score are not reported
-  starts: 24                # starts (seed hypotheses) per model and image
+  starts: 32                # starts (seed hypotheses) per model and image
   seeds_per_pair: 3         # seeds per symmetric segment pair: its center points at 1/(k+1) .. k/(k+1) of their run
   verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal
   orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)

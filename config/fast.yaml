@@ -4,8 +4,8 @@
 # default.
 #
 # Measured on the ETHZ development split (eval, idle 2-core machine, 2026-12-16):
-#   defaults:     mean DR@0.4 FPPI 0.896, median 79 ms / p95 218 ms per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.873, median 42 ms / p95 106 ms per image-model pair
+#   defaults:     mean DR@0.4 FPPI 0.903, median 78 ms / p95 210 ms per image-model pair
+#   this preset:  mean DR@0.4 FPPI 0.873, median 43 ms / p95 107 ms per image-model pair
 #                 (--jobs 1: one core; with one seed per symmetric pair instead of three,
 #                 detection.seeds_per_pair 1: 0.835 at 41 ms, measured before the release
 #                 build compiled the crate in one codegen unit)

@@ -407,7 +407,7 @@ impl Default for DetectionParams {
             box_vote_ratio: 0.85,
             box_vote_iou: 0.2,
             min_score: 0.0,
-            starts: 24,
+            starts: 32,
             seeds_per_pair: 3,
             verify_tolerance: 0.03,
             orientation_tolerance_deg: 30.0,
