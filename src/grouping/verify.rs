@@ -795,10 +795,10 @@ pub fn overshoot(
         pts.iter()
             .any(|p| (p[0] - x[0]) * (p[0] - x[0]) + (p[1] - x[1]) * (p[1] - x[1]) <= band)
     };
+    let last = (OVERSHOOT_SAMPLES - 1) as f64;
     let (mut beyond, mut total) = (0.0, 0.0);
     for i in backing {
         let s = &grid.segments[i];
-        let last = (OVERSHOOT_SAMPLES - 1) as f64;
         let misses = (0..OVERSHOOT_SAMPLES)
             .filter(|&k| !near_outline(s.at(k as f64 / last)))
             .count();
