@@ -25,6 +25,8 @@ struct Reading {
     offset: [f64; 2],
     r: f64,
     phi: f64,
+    /// `(cos φ_k, sin φ_k)`.
+    u: [f64; 2],
 }
 
 /// Sums of the votes that fell in one bin.
@@ -49,10 +51,12 @@ fn readings(model: &ShapeModel) -> Vec<Reading> {
         }
         for k in 1..n - 1 {
             let (a, b) = (pts[k - 1], pts[k + 1]);
+            let phi = (b.y - a.y).atan2(b.x - a.x);
             out.push(Reading {
                 offset: [mref[0] - pts[k].x, mref[1] - pts[k].y],
                 r: pts[k].r.max(1e-6),
-                phi: (b.y - a.y).atan2(b.x - a.x),
+                phi,
+                u: [phi.cos(), phi.sin()],
             });
         }
     }
@@ -87,11 +91,22 @@ pub fn placements(
         None => cell_at(sb),
     };
     let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
+    // A reading within the rotation bound either way along the axis has
+    // `|cos(axis − φ)| ≥ cos(max_rotation)`: a dot product rules most readings out before
+    // the exact test (the margin covers rounding; none at a right angle or more).
+    let min_cos = if max_rot < std::f64::consts::FRAC_PI_2 {
+        max_rot.cos() - 1e-9
+    } else {
+        f64::NEG_INFINITY
+    };
     for c in centers {
         let axis = c.axis[1].atan2(c.axis[0]);
         for rd in &reads {
             let s = c.r / rd.r;
-            if s < range[0] || s > range[1] {
+            if s < range[0]
+                || s > range[1]
+                || (c.axis[0] * rd.u[0] + c.axis[1] * rd.u[1]).abs() < min_cos
+            {
                 continue;
             }
             // The readings within the rotation bound (either way along the axis); the scale
