@@ -76,7 +76,8 @@ struct Step {
     mean: [f64; 3],
     sigma: [f64; 2],
     total: f64,
-    cands: Vec<Candidate>,
+    /// Its candidates: `arena[cands.0..cands.1]` (one buffer for all leaves of a step).
+    cands: (usize, usize),
 }
 
 /// One particle: a leaf of the trajectory tree, its weight and its walking state.
@@ -175,13 +176,18 @@ pub fn run(
     let mut gated: Vec<(f64, u32, f64)> = Vec::new();
     // C(c1, c2) depends on the two centers only: computed once per pair and run.
     let mut memo: HashMap<(u32, u32), f64> = HashMap::default();
+    // Per step, cleared (not reallocated) at each.
+    let mut cache: HashMap<u32, Step> = HashMap::default();
+    let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::default();
+    let mut arena: Vec<Candidate> = Vec::new();
     for (t, &(m, pm)) in order.iter().enumerate() {
         let mut n_cands = 0;
         // Particles on one leaf have one state (copies made by resampling): they share
         // their candidates, and copies that draw the same next center share the new leaf,
         // so the work per step follows the number of distinct hypotheses, not N.
-        let mut cache: HashMap<u32, Step> = HashMap::default();
-        let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::default();
+        cache.clear();
+        children.clear();
+        arena.clear();
         for part in particles.iter_mut() {
             let leaf = part.node;
             let st = cache.entry(leaf).or_insert_with(|| {
@@ -198,21 +204,24 @@ pub fn run(
                 );
                 let mass: f64 = cands.iter().map(Candidate::mass).sum();
                 n_cands += cands.len();
+                let at = arena.len();
+                arena.extend_from_slice(&cands);
                 Step {
                     mean,
                     sigma: [sxy, sr],
                     total: mass + f.miss_likelihood,
-                    cands: cands.clone(),
+                    cands: (at, arena.len()),
                 }
             });
+            let sc = &arena[st.cands.0..st.cands.1];
             part.log_w += st.total.ln();
             let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
                 None
             } else {
-                proposal::draw(&st.cands, st.sigma, 1.0, rng)
+                proposal::draw(sc, st.sigma, 1.0, rng)
             };
             let (center, pose, lik) = match pick {
-                Some(i) => (st.cands[i].center, st.cands[i].xyr, st.cands[i].likelihood),
+                Some(i) => (sc[i].center, sc[i].xyr, sc[i].likelihood),
                 None => (None, st.mean, f.miss_likelihood),
             };
             if let Some(child) = children.get(&(leaf, center)) {
