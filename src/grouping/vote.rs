@@ -40,6 +40,18 @@ struct Bin {
     cos: f64,
 }
 
+/// A reading within the rotation bound either way along a center's axis has
+/// `|cos(axis − φ)| ≥ cos(max_rotation)`: this bound on the dot product of the two unit
+/// directions rules most readings out before the exact wrapped-angle test (the margin covers
+/// rounding; no bound from a right angle on).
+fn min_cos(max_rot: f64) -> f64 {
+    if max_rot < std::f64::consts::FRAC_PI_2 {
+        max_rot.cos() - 1e-9
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
 fn readings(model: &ShapeModel) -> Vec<Reading> {
     let mref = [model.width / 2.0, model.height / 2.0];
     let mut out = Vec::new();
@@ -91,14 +103,7 @@ pub fn placements(
         None => cell_at(sb),
     };
     let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
-    // A reading within the rotation bound either way along the axis has
-    // `|cos(axis − φ)| ≥ cos(max_rotation)`: a dot product rules most readings out before
-    // the exact test (the margin covers rounding; none at a right angle or more).
-    let min_cos = if max_rot < std::f64::consts::FRAC_PI_2 {
-        max_rot.cos() - 1e-9
-    } else {
-        f64::NEG_INFINITY
-    };
+    let min_cos = min_cos(max_rot);
     for c in centers {
         let axis = c.axis[1].atan2(c.axis[0]);
         for rd in &reads {
@@ -200,6 +205,43 @@ mod tests {
     use super::*;
     use crate::centers::{self, RadiusRange};
     use crate::model;
+
+    /// The dot-product bound never rules out a reading the exact test keeps, at the bound
+    /// itself included, and does rule out most of those beyond it.
+    #[test]
+    fn the_dot_bound_keeps_every_reading_within_the_rotation_bound() {
+        for max_deg in [5.0f64, 30.0, 60.0, 89.0] {
+            let max_rot = max_deg.to_radians();
+            let bound = min_cos(max_rot);
+            let (mut kept, mut out) = (0, 0);
+            for i in 0..3600 {
+                let axis = -std::f64::consts::PI + i as f64 * std::f64::consts::TAU / 3600.0;
+                // Readings at, just inside and just outside the bound, and spread around.
+                for phi in [
+                    axis - max_rot,
+                    axis + max_rot + std::f64::consts::PI,
+                    axis + max_rot * (1.0 - 1e-12),
+                    0.3 * i as f64,
+                ] {
+                    let exact = [0.0, std::f64::consts::PI]
+                        .iter()
+                        .any(|flip| wrap(axis + flip - phi).abs() <= max_rot);
+                    let dot = (axis.cos() * phi.cos() + axis.sin() * phi.sin()).abs();
+                    if exact {
+                        assert!(dot >= bound, "axis {axis}, phi {phi}, max {max_deg}°");
+                        kept += 1;
+                    } else if dot < bound {
+                        out += 1;
+                    }
+                }
+            }
+            assert!(
+                kept > 0 && out > 0,
+                "{max_deg}°: {kept} kept, {out} ruled out"
+            );
+        }
+        assert_eq!(min_cos(std::f64::consts::FRAC_PI_2), f64::NEG_INFINITY);
+    }
 
     /// Center points of the model's own outline, drawn as segments at a known placement,
     /// vote for that placement first.
