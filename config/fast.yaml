@@ -3,14 +3,13 @@
 # node, the same keys with -p or in its params file). Every key not given here keeps its
 # default.
 #
-# Measured on the ETHZ development split (eval, idle 2-core machine, 2026-12-16):
-#   defaults:     mean DR@0.4 FPPI 0.903, median 78 ms / p95 210 ms per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.873, median 43 ms / p95 107 ms per image-model pair
-#                 (--jobs 1: one core; with one seed per symmetric pair instead of three,
-#                 detection.seeds_per_pair 1: 0.835 at 41 ms, measured before the release
-#                 build compiled the crate in one codegen unit)
+# Measured on the ETHZ development split (eval --jobs 1: one core, idle 2-core machine,
+# 2026-12-18; seeds 1, 2, 3 alike):
+#   defaults:     mean DR@0.4 FPPI 0.903, median 79 ms / p95 217 ms per image-model pair
+#   this preset:  mean DR@0.4 FPPI 0.888, median 48 ms / p95 127 ms per image-model pair
+#   (with 5 walks instead of 6: 0.873 at 46 ms; with 12 vote seeds instead of none: 0.900 at 59 ms)
 filter:
   particles: 50             # the paper's 100 halved: the walks start from verified placements
 detection:
-  walk_top: 5               # the particle filter walks from the 5 best verified placements
-  vote_seeds: 0             # seeds from symmetric pairs only (the votes cost a fifth of the time)
+  walk_top: 6               # the particle filter walks from the 6 best verified placements
+  vote_seeds: 0             # seeds from symmetric pairs only (the votes cost about 10 ms a pair)

@@ -751,7 +751,7 @@ mod tests {
         let fast = Params::from_yaml(include_str!("../config/fast.yaml")).unwrap();
         let mut expected = Params::default();
         expected.filter.particles = 50;
-        expected.detection.walk_top = 5;
+        expected.detection.walk_top = 6;
         expected.detection.vote_seeds = 0;
         assert_eq!(fast, expected);
     }
