@@ -176,7 +176,7 @@ pub fn run(
     let mut gated: Vec<(f64, u32, f64)> = Vec::new();
     // C(c1, c2) depends on the two centers only: computed once per pair and run.
     let mut memo: HashMap<(u32, u32), f64> = HashMap::default();
-    // Per step, cleared (not reallocated) at each.
+    // The step's leaf caches and candidate buffer: cleared at each step, allocated once.
     let mut cache: HashMap<u32, Step> = HashMap::default();
     let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::default();
     let mut arena: Vec<Candidate> = Vec::new();

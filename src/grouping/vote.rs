@@ -207,7 +207,7 @@ mod tests {
     use crate::model;
 
     /// The dot-product bound never rules out a reading the exact test keeps, at the bound
-    /// itself included, and does rule out most of those beyond it.
+    /// itself included, and does rule out some of those beyond it.
     #[test]
     fn the_dot_bound_keeps_every_reading_within_the_rotation_bound() {
         for max_deg in [5.0f64, 30.0, 60.0, 89.0] {
