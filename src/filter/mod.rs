@@ -76,6 +76,8 @@ struct Step {
     mean: [f64; 3],
     sigma: [f64; 2],
     total: f64,
+    /// `ln total`, the weight factor's log, taken once for all particles on the leaf.
+    log_total: f64,
     /// Its candidates: `arena[cands.0..cands.1]` (one buffer for all leaves of a step).
     cands: (usize, usize),
 }
@@ -206,15 +208,17 @@ pub fn run(
                 n_cands += cands.len();
                 let at = arena.len();
                 arena.extend_from_slice(&cands);
+                let total = mass + f.miss_likelihood;
                 Step {
                     mean,
                     sigma: [sxy, sr],
-                    total: mass + f.miss_likelihood,
+                    total,
+                    log_total: total.ln(),
                     cands: (at, arena.len()),
                 }
             });
             let sc = &arena[st.cands.0..st.cands.1];
-            part.log_w += st.total.ln();
+            part.log_w += st.log_total;
             let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
                 None
             } else {
