@@ -13,7 +13,6 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::detect::wrap;
 use super::verify::Placement;
 use crate::centers::CenterPoint;
 use crate::model::ShapeModel;
@@ -24,8 +23,9 @@ struct Reading {
     /// `m_ref − m_k` (model pixels).
     offset: [f64; 2],
     r: f64,
-    phi: f64,
-    /// `(cos φ_k, sin φ_k)`.
+    /// `ln r`.
+    ln_r: f64,
+    /// `(cos φ_k, sin φ_k)`, φ_k the path's direction at the point.
     u: [f64; 2],
 }
 
@@ -40,15 +40,24 @@ struct Bin {
     cos: f64,
 }
 
-/// A reading within the rotation bound either way along a center's axis has
-/// `|cos(axis − φ)| ≥ cos(max_rotation)`: this bound on the dot product of the two unit
-/// directions rules most readings out before the exact wrapped-angle test (the margin covers
-/// rounding; no bound from a right angle on).
-fn min_cos(max_rot: f64) -> f64 {
-    if max_rot < std::f64::consts::FRAC_PI_2 {
-        max_rot.cos() - 1e-9
-    } else {
-        f64::NEG_INFINITY
+/// The rotations `θ` a reading implies from a center (`θ = axis − φ_k`, or `θ + π` the
+/// other way along the axis) that lie within `|θ| ≤ max_rotation`, as `(sin θ, cos θ)`:
+/// from the two unit directions' cross and dot products, with no angle and no trigonometry
+/// per vote. `θ` within the bound is `cos θ ≥ cos_max` (`cos_max = cos(max_rotation)`); the
+/// other way negates both sine and cosine. Calls `f` for each (at most one below a right
+/// angle).
+#[inline]
+fn rotations(axis: [f64; 2], u: [f64; 2], cos_max: f64, mut f: impl FnMut(f64, f64)) {
+    let cs = axis[0] * u[0] + axis[1] * u[1];
+    if cs.abs() < cos_max {
+        return;
+    }
+    let sn = axis[1] * u[0] - axis[0] * u[1];
+    if cs >= cos_max {
+        f(sn, cs);
+    }
+    if -cs >= cos_max {
+        f(-sn, -cs);
     }
 }
 
@@ -67,7 +76,7 @@ fn readings(model: &ShapeModel) -> Vec<Reading> {
             out.push(Reading {
                 offset: [mref[0] - pts[k].x, mref[1] - pts[k].y],
                 r: pts[k].r.max(1e-6),
-                phi,
+                ln_r: pts[k].r.max(1e-6).ln(),
                 u: [phi.cos(), phi.sin()],
             });
         }
@@ -90,6 +99,7 @@ pub fn placements(
     }
     let d = &p.detection;
     let max_rot = p.filter.max_rotation_deg.to_radians();
+    let cos_max = max_rot.min(std::f64::consts::PI).cos();
     let reads = readings(model);
     let lstep = d.vote_scale_step.ln();
     let l0 = range[0].max(1e-9).ln();
@@ -98,40 +108,31 @@ pub fn placements(
     // The cell of every scale bin the range spans, computed once (not once per vote).
     let top = ((range[1].max(1e-9).ln() - l0) / lstep).floor().max(0.0) as i64 + 1;
     let cells: Vec<f64> = (0..=top).map(cell_at).collect();
-    let cell_of = |sb: i64| match usize::try_from(sb).ok().and_then(|i| cells.get(i)) {
+    let inv_cells: Vec<f64> = cells.iter().map(|c| 1.0 / c).collect();
+    let inv_cell_of = |sb: i64| match usize::try_from(sb).ok().and_then(|i| inv_cells.get(i)) {
         Some(&c) => c,
-        None => cell_at(sb),
+        None => 1.0 / cell_at(sb),
     };
     let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
-    let min_cos = min_cos(max_rot);
     for c in centers {
-        let axis = c.axis[1].atan2(c.axis[0]);
+        let ln_r = c.r.max(1e-300).ln();
         for rd in &reads {
             let s = c.r / rd.r;
-            if s < range[0]
-                || s > range[1]
-                || (c.axis[0] * rd.u[0] + c.axis[1] * rd.u[1]).abs() < min_cos
-            {
+            if s < range[0] || s > range[1] {
                 continue;
             }
-            // The readings within the rotation bound (either way along the axis); the scale
-            // bin only for a reading that votes.
-            let thetas = [0.0, std::f64::consts::PI].map(|flip| wrap(axis + flip - rd.phi));
-            if thetas.iter().all(|t| t.abs() > max_rot) {
-                continue;
-            }
-            let ls = s.ln();
-            let sb = ((ls - l0) / lstep).floor() as i64;
-            let cell = cell_of(sb);
-            for theta in thetas {
-                if theta.abs() > max_rot {
-                    continue;
-                }
-                let (sn, cs) = theta.sin_cos();
-                let o = rd.offset;
+            let o = rd.offset;
+            rotations(c.axis, rd.u, cos_max, |sn, cs| {
+                let ls = ln_r - rd.ln_r;
+                let sb = ((ls - l0) / lstep).floor() as i64;
+                let inv_cell = inv_cell_of(sb);
                 let x = c.pos[0] + s * (cs * o[0] - sn * o[1]);
                 let y = c.pos[1] + s * (sn * o[0] + cs * o[1]);
-                let key = (sb, (x / cell).floor() as i64, (y / cell).floor() as i64);
+                let key = (
+                    sb,
+                    (x * inv_cell).floor() as i64,
+                    (y * inv_cell).floor() as i64,
+                );
                 let b = bins.entry(key).or_default();
                 b.w += 1.0;
                 b.x += x;
@@ -139,7 +140,7 @@ pub fn placements(
                 b.ls += ls;
                 b.sin += sn;
                 b.cos += cs;
-            }
+            });
         }
     }
     // Neighbourhood sums; a bin is a peak when no neighbour's sum is larger (ties: by key).
@@ -202,45 +203,64 @@ pub fn placements(
 
 #[cfg(test)]
 mod tests {
+    use super::super::detect::wrap;
     use super::*;
     use crate::centers::{self, RadiusRange};
     use crate::model;
 
-    /// The dot-product bound never rules out a reading the exact test keeps, at the bound
-    /// itself included, and does rule out some of those beyond it.
+    /// The rotations from the two directions' dot and cross products are the wrapped-angle
+    /// test's, either way along the axis, with `(sin θ, cos θ)` of the angle it wraps.
     #[test]
-    fn the_dot_bound_keeps_every_reading_within_the_rotation_bound() {
-        for max_deg in [5.0f64, 30.0, 60.0, 89.0] {
+    fn rotations_are_the_wrapped_angles_within_the_bound() {
+        for max_deg in [5.0f64, 30.0, 60.0, 89.0, 120.0] {
             let max_rot = max_deg.to_radians();
-            let bound = min_cos(max_rot);
-            let (mut kept, mut out) = (0, 0);
+            let (mut kept, mut out, mut both) = (0, 0, 0);
             for i in 0..3600 {
-                let axis = -std::f64::consts::PI + i as f64 * std::f64::consts::TAU / 3600.0;
-                // Readings at, just inside and just outside the bound, and spread around.
+                let axis =
+                    -std::f64::consts::PI + (i as f64 + 0.5) * std::f64::consts::TAU / 3600.0;
+                // Readings just inside and just outside the bound either way, and spread around.
                 for phi in [
-                    axis - max_rot,
-                    axis + max_rot + std::f64::consts::PI,
-                    axis + max_rot * (1.0 - 1e-12),
+                    axis - max_rot * (1.0 - 1e-6),
+                    axis - max_rot * (1.0 + 1e-6),
+                    axis + std::f64::consts::PI + max_rot * (1.0 - 1e-6),
+                    axis + std::f64::consts::PI + max_rot * (1.0 + 1e-6),
                     0.3 * i as f64,
                 ] {
-                    let exact = [0.0, std::f64::consts::PI]
+                    let want: Vec<f64> = [0.0, std::f64::consts::PI]
                         .iter()
-                        .any(|flip| wrap(axis + flip - phi).abs() <= max_rot);
-                    let dot = (axis.cos() * phi.cos() + axis.sin() * phi.sin()).abs();
-                    if exact {
-                        assert!(dot >= bound, "axis {axis}, phi {phi}, max {max_deg}°");
-                        kept += 1;
-                    } else if dot < bound {
-                        out += 1;
+                        .map(|flip| wrap(axis + flip - phi))
+                        .filter(|t| t.abs() <= max_rot)
+                        .collect();
+                    let mut got = Vec::new();
+                    rotations(
+                        [axis.cos(), axis.sin()],
+                        [phi.cos(), phi.sin()],
+                        max_rot.cos(),
+                        |sn, cs| got.push((sn, cs)),
+                    );
+                    assert_eq!(got.len(), want.len(), "axis {axis}, phi {phi}, {max_deg}°");
+                    for (t, (sn, cs)) in want.iter().zip(&got) {
+                        assert!((t.sin() - sn).abs() < 1e-12 && (t.cos() - cs).abs() < 1e-12);
+                    }
+                    match want.len() {
+                        0 => out += 1,
+                        1 => kept += 1,
+                        _ => both += 1,
                     }
                 }
             }
+            // Below a right angle some readings are out and none in both ways; from it on,
+            // every reading is in one way at least, and some both ways.
+            let (a, b) = if max_deg < 90.0 {
+                (out, both)
+            } else {
+                (both, out)
+            };
             assert!(
-                kept > 0 && out > 0,
-                "{max_deg}°: {kept} kept, {out} ruled out"
+                kept > 0 && a > 0 && b == 0,
+                "{max_deg}°: {kept} one way, {both} both, {out} out"
             );
         }
-        assert_eq!(min_cos(std::f64::consts::FRAC_PI_2), f64::NEG_INFINITY);
     }
 
     /// Center points of the model's own outline, drawn as segments at a known placement,
