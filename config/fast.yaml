@@ -5,11 +5,12 @@
 #
 # Measured on the ETHZ development split (eval --jobs 1: one core, idle 2-core machine,
 # 2026-12-18; seeds 1, 2, 3 alike):
-#   defaults:     mean DR@0.4 FPPI 0.903, median 79 ms / p95 217 ms per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.888, median 48 ms / p95 127 ms per image-model pair
-#   (with 5 walks instead of 6: 0.873 at 46 ms; with 12 vote seeds instead of none: 0.900 at 59 ms)
+#   defaults:     mean DR@0.4 FPPI 0.903, median 75 ms / p95 200 ms per image-model pair
+#   this preset:  mean DR@0.4 FPPI 0.888, median 44 ms / p95 114 ms per image-model pair
+#   (with 5 walks instead of 6: 0.873; with 12 vote seeds and 40 particles, the defaults'
+#   0.903 / 0.900 / 0.900 on seeds 1 / 2 / 3 at a median of 50-53 ms)
 filter:
   particles: 50             # the paper's 100 halved: the walks start from verified placements
 detection:
   walk_top: 6               # the particle filter walks from the 6 best verified placements
-  vote_seeds: 0             # seeds from symmetric pairs only (the votes cost about 10 ms a pair)
+  vote_seeds: 0             # seeds from symmetric pairs only (the votes cost about 8 ms a pair)
