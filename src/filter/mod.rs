@@ -354,15 +354,13 @@ fn candidates(
     let s3 = f.sigma3 * unit;
     let inv_2s3 = 1.0 / (2.0 * s3 * s3);
     gated.clear();
-    // `motion::mahalanobis2` with the divisions taken out of the scan (it visits every
-    // center in the gate's box, and divisions are what cost there).
-    let (inv_sxy2, inv_sr2) = (1.0 / (sxy * sxy), 1.0 / (sr * sr));
+    let prec = motion::precisions(sxy, sr);
     scene
         .index
         .near_r_xyr(mean[0], mean[1], reach, r0, r1, |j, xyr| {
-            let (dx, dy, dr) = (xyr[0] - mean[0], xyr[1] - mean[1], xyr[2] - mean[2]);
-            let d2 = (dx * dx + dy * dy) * inv_sxy2 + dr * dr * inv_sr2;
+            let d2 = motion::mahalanobis2_prec(xyr, mean, prec);
             if d2 < gate {
+                let dr = xyr[2] - mean[2];
                 gated.push((-0.5 * d2 - dr * dr * inv_2s3, j as u32, d2));
             }
         });

@@ -102,10 +102,20 @@ pub fn predict(prev: [f64; 3], from: &PathPoint, to: &PathPoint, frame: &Frame) 
 
 /// Squared Mahalanobis distance of `x` from `mean` under independent std. devs.
 pub fn mahalanobis2(x: [f64; 3], mean: [f64; 3], sigma_xy: f64, sigma_r: f64) -> f64 {
-    let dx = (x[0] - mean[0]) / sigma_xy;
-    let dy = (x[1] - mean[1]) / sigma_xy;
-    let dr = (x[2] - mean[2]) / sigma_r;
-    dx * dx + dy * dy + dr * dr
+    mahalanobis2_prec(x, mean, precisions(sigma_xy, sigma_r))
+}
+
+/// `(1/σ_xy², 1/σ_r²)`: taken once, they turn [`mahalanobis2_prec`] into multiplications
+/// (a gate scan tests every center in the gate's box against one mean).
+pub fn precisions(sigma_xy: f64, sigma_r: f64) -> [f64; 2] {
+    [1.0 / (sigma_xy * sigma_xy), 1.0 / (sigma_r * sigma_r)]
+}
+
+/// [`mahalanobis2`] with the [`precisions`] given.
+#[inline]
+pub fn mahalanobis2_prec(x: [f64; 3], mean: [f64; 3], prec: [f64; 2]) -> f64 {
+    let (dx, dy, dr) = (x[0] - mean[0], x[1] - mean[1], x[2] - mean[2]);
+    (dx * dx + dy * dy) * prec[0] + dr * dr * prec[1]
 }
 
 /// The motion density relative to its peak, `exp(−d²/2)`; candidates need it above `α`, i.e.

@@ -115,7 +115,8 @@ pub fn placements(
     };
     let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
     for c in centers {
-        let ln_r = c.r.max(1e-300).ln();
+        // A zero radius (ln = −∞) never gets to vote: its scale is below the range.
+        let ln_r = c.r.ln();
         for rd in &reads {
             let s = c.r / rd.r;
             if s < range[0] || s > range[1] {
