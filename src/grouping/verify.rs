@@ -137,15 +137,23 @@ impl Outline {
     /// The outline placed in the image: points and unit tangents.
     pub fn place(&self, pl: &Placement) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let pts = self.points.iter().map(|&p| pl.apply(p)).collect();
-        let tans = self
-            .tangents
-            .iter()
-            .map(|&t| {
-                let v = pl.apply_vec(t);
-                let l = v[0].hypot(v[1]).max(1e-12);
-                [v[0] / l, v[1] / l]
-            })
-            .collect();
+        let tans = if pl.aspect == 1.0 {
+            // A similarity turns unit tangents into unit tangents: the rotation alone.
+            let (s, c) = pl.theta.sin_cos();
+            self.tangents
+                .iter()
+                .map(|t| [c * t[0] - s * t[1], s * t[0] + c * t[1]])
+                .collect()
+        } else {
+            self.tangents
+                .iter()
+                .map(|&t| {
+                    let v = pl.apply_vec(t);
+                    let l = v[0].hypot(v[1]).max(1e-12);
+                    [v[0] / l, v[1] / l]
+                })
+                .collect()
+        };
         (pts, tans)
     }
 }
@@ -170,7 +178,8 @@ struct Entry {
 #[derive(Debug, Clone)]
 pub struct SegmentGrid<'a> {
     pub segments: &'a [Segment],
-    cell: f64,
+    /// `1 / cell`: the queries multiply by it.
+    inv_cell: f64,
     cols: usize,
     rows: usize,
     /// The entries of cell `k` (row-major) are `entries[starts[k]..starts[k + 1]]`.
@@ -234,7 +243,7 @@ impl<'a> SegmentGrid<'a> {
             .collect();
         SegmentGrid {
             segments,
-            cell,
+            inv_cell: 1.0 / cell,
             cols,
             rows,
             entries,
@@ -273,11 +282,11 @@ impl<'a> SegmentGrid<'a> {
     fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
         // `floor` by truncation: both ends are clamped at 0 first.
         let lo = |v: f64, n: usize| {
-            let c = (v - radius) / self.cell;
+            let c = (v - radius) * self.inv_cell;
             if c > 0.0 { (c as usize).min(n) } else { 0 }
         };
         let hi = |v: f64, n: usize| {
-            let c = (v + radius) / self.cell;
+            let c = (v + radius) * self.inv_cell;
             if c >= 0.0 { (c as usize + 1).min(n) } else { 0 }
         };
         let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
@@ -1119,6 +1128,27 @@ mod tests {
         assert_eq!((on_first, on_second), (30, 10), "{:?}", o.points);
         assert_eq!(o.tangents[0], [1.0, 0.0]);
         assert_eq!(o.tangents[39], [0.0, 1.0]);
+    }
+
+    #[test]
+    fn placed_tangents_are_the_unit_images_of_the_model_tangents() {
+        let (_, m, pl) = placed_bottle();
+        let o = Outline::of(&m, 60);
+        for (aspect, theta) in [(1.0, 0.0), (1.0, 0.4), (1.0, -2.9), (1.2, 0.4), (0.8, -0.3)] {
+            let pl = Placement {
+                aspect,
+                theta,
+                ..pl
+            };
+            let (pts, tans) = o.place(&pl);
+            for (i, (t, q)) in tans.iter().zip(&pts).enumerate() {
+                // The image of the tangent, normalised, and the image point itself.
+                let v = pl.apply_vec(o.tangents[i]);
+                let l = v[0].hypot(v[1]);
+                assert!((t[0] - v[0] / l).abs() < 1e-12 && (t[1] - v[1] / l).abs() < 1e-12);
+                assert_eq!(*q, pl.apply(o.points[i]));
+            }
+        }
     }
 
     #[test]
