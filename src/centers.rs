@@ -298,8 +298,11 @@ pub struct CenterIndex {
 /// Radius bins are `RBIN` wide in log2(r): a factor of about 1.19.
 const RBIN: f64 = 0.25;
 
+/// The radius bin of `r`. Its `log2` is non-negative, so `as` truncates it as `floor` would
+/// (`floor` is a libm call on the baseline x86-64 target, and the filter's gate asks twice
+/// per candidate search).
 fn rbin(r: f64, bins: usize) -> usize {
-    ((r.max(1.0).log2() / RBIN).floor() as usize).min(bins - 1)
+    ((r.max(1.0).log2() / RBIN) as usize).min(bins - 1)
 }
 
 impl CenterIndex {
@@ -365,9 +368,9 @@ impl CenterIndex {
         if x + radius < 0.0 || y + radius < 0.0 || r1 < r0 {
             return;
         }
-        let lo = |v: f64| ((v - radius) / self.cell).floor().max(0.0) as usize;
-        let hi =
-            |v: f64, n: usize| (((v + radius) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        // Cells as `floor` clamped at 0 would give them: `as` truncates a non-negative value.
+        let lo = |v: f64| ((v - radius) / self.cell).max(0.0) as usize;
+        let hi = |v: f64, n: usize| (((v + radius) / self.cell).max(0.0) as usize).min(n - 1);
         let (b0, b1) = (rbin(r0, self.bins), rbin(r1.min(1e12), self.bins));
         let (x0, x1) = (lo(x), hi(x, self.cols));
         if x0 > x1 {

@@ -178,7 +178,9 @@ struct Entry {
 #[derive(Debug, Clone)]
 pub struct SegmentGrid<'a> {
     pub segments: &'a [Segment],
-    /// `1 / cell`: the queries multiply by it.
+    /// `1 / cell`: the queries multiply by it (the same cells as a division for the default
+    /// 16 px, a power of two; otherwise a cell touching a query's square only at its edge
+    /// may be left out, which holds nothing closer than the square's half-side).
     inv_cell: f64,
     cols: usize,
     rows: usize,
