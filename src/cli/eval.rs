@@ -39,6 +39,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let params = args.config.load()?;
     let mut dataset = Dataset::open(&args.dataset)
         .with_context(|| format!("reading the dataset at {}", args.dataset.display()))?;
+    for f in &dataset.stray_outlines {
+        tracing::warn!(
+            "{}: outline file of no image, left out of the boundary measure",
+            f.display()
+        );
+    }
     if let Some(n) = args.images_per_class {
         if n == 0 {
             bail!("--images-per-class must be at least 1");

@@ -154,6 +154,9 @@ pub struct MatchedOutlines {
 pub struct Dataset {
     pub root: PathBuf,
     pub images: Vec<ImageEntry>,
+    /// Outline files whose name belongs to no image of their folder: left out of the
+    /// boundary measure, not fatal (the detection rates do not need them; `eval` warns).
+    pub stray_outlines: Vec<PathBuf>,
 }
 
 impl Dataset {
@@ -161,13 +164,16 @@ impl Dataset {
     /// reads each image's size, and assigns the outline files to their images. Errors name the
     /// file at fault.
     pub fn open(root: &Path) -> Result<Dataset> {
-        let mut images = Vec::new();
+        let (mut images, mut stray_outlines) = (Vec::new(), Vec::new());
         for class in Class::ALL {
-            images.extend(read_class(root, class)?);
+            let (entries, strays) = read_class(root, class)?;
+            images.extend(entries);
+            stray_outlines.extend(strays);
         }
         Ok(Dataset {
             root: root.to_path_buf(),
             images,
+            stray_outlines,
         })
     }
 
@@ -209,7 +215,8 @@ fn list_dir(dir: &Path) -> Result<Vec<String>> {
     Ok(names)
 }
 
-fn read_class(root: &Path, class: Class) -> Result<Vec<ImageEntry>> {
+/// The images of one class folder, and the outline files that belong to none of them.
+fn read_class(root: &Path, class: Class) -> Result<(Vec<ImageEntry>, Vec<PathBuf>)> {
     let dir = root.join(class.dir());
     let files = list_dir(&dir)?;
     let stems: Vec<&str> = files
@@ -223,6 +230,7 @@ fn read_class(root: &Path, class: Class) -> Result<Vec<ImageEntry>> {
         ));
     }
     let mut outlines: BTreeMap<&str, Vec<PathBuf>> = BTreeMap::new();
+    let mut strays = Vec::new();
     let pgm_suffix = format!("_{}_outlines.pgm", class.name());
     for f in &files {
         let stem = match class.outline_kind() {
@@ -230,13 +238,10 @@ fn read_class(root: &Path, class: Class) -> Result<Vec<ImageEntry>> {
             OutlineKind::GrayLevels => f.strip_suffix(&pgm_suffix),
         };
         let Some(stem) = stem else { continue };
-        let owner = owner_of(stem, &stems).ok_or_else(|| {
-            Error::input(
-                dir.join(f).display().to_string(),
-                "outline file of no image",
-            )
-        })?;
-        outlines.entry(owner).or_default().push(dir.join(f));
+        match owner_of(stem, &stems) {
+            Some(owner) => outlines.entry(owner).or_default().push(dir.join(f)),
+            None => strays.push(dir.join(f)),
+        }
     }
     let mut entries = Vec::with_capacity(stems.len());
     for stem in &stems {
@@ -263,7 +268,7 @@ fn read_class(root: &Path, class: Class) -> Result<Vec<ImageEntry>> {
             outline_files: outlines.remove(stem).unwrap_or_default(),
         });
     }
-    Ok(entries)
+    Ok((entries, strays))
 }
 
 /// The image an outline file stem belongs to: the stem itself, or the stem with trailing
@@ -451,6 +456,41 @@ mod tests {
             Some("stripes_small")
         );
         assert_eq!(owner_of("other_half", &images), None);
+    }
+
+    #[test]
+    fn an_outline_file_of_no_image_is_set_aside_and_a_missing_edge_map_is_an_error() {
+        let root = tempfile::tempdir().unwrap();
+        let write_image = |class: Class, stem: &str| {
+            let dir = root.path().join(class.dir());
+            std::fs::create_dir_all(&dir).unwrap();
+            let gray = image::GrayImage::new(40, 30);
+            gray.save(dir.join(format!("{stem}.jpg"))).unwrap();
+            gray.save(dir.join(format!("{stem}_edges.tif"))).unwrap();
+            let gt = dir.join(format!("{stem}_{}.groundtruth", class.name()));
+            std::fs::write(gt, "1 2 30 20\n").unwrap();
+        };
+        for class in Class::ALL {
+            write_image(class, "one");
+        }
+        let mugs = root.path().join("Mugs");
+        std::fs::write(mugs.join("one_mugs_outlines.pgm"), b"").unwrap();
+        std::fs::write(mugs.join("nobody_mugs_outlines.pgm"), b"").unwrap();
+        let set = Dataset::open(root.path()).unwrap();
+        assert_eq!(set.images.len(), 5);
+        assert_eq!(
+            set.stray_outlines,
+            vec![mugs.join("nobody_mugs_outlines.pgm")]
+        );
+        let mug = set.images.iter().find(|i| i.class == Class::Mugs).unwrap();
+        assert_eq!(mug.outline_files, vec![mugs.join("one_mugs_outlines.pgm")]);
+        // An image without its edge map is an error that names the file.
+        std::fs::remove_file(mugs.join("one_edges.tif")).unwrap();
+        let err = Dataset::open(root.path()).unwrap_err().to_string();
+        assert!(
+            err.contains("one_edges.tif") && err.contains("missing"),
+            "{err}"
+        );
     }
 
     #[test]
