@@ -62,10 +62,13 @@ fn outlines_are_thinned_and_matched_to_boxes() {
     let Some(ds) = dataset("outlines_are_thinned_and_matched_to_boxes") else {
         return;
     };
+    // Every outline file of this split belongs to an image.
+    assert!(ds.stray_outlines.is_empty(), "{:?}", ds.stray_outlines);
     let mut unmatched = Vec::new();
     let mut missing = Vec::new();
     for img in &ds.images {
-        let outlines = img.load_outlines().expect("outlines read");
+        let outlines = img.load_outlines();
+        assert!(outlines.unreadable.is_empty(), "{:?}", outlines.unreadable);
         assert_eq!(outlines.per_box.len(), img.boxes.len());
         for (b, outline) in img.boxes.iter().zip(&outlines.per_box) {
             let Some(o) = outline else {

@@ -147,6 +147,9 @@ pub struct MatchedOutlines {
     pub per_box: Vec<Option<Outline>>,
     /// Outlines overlapping no box (e.g. `Giraffes/tisa`'s unboxed giraffe).
     pub unmatched: Vec<Outline>,
+    /// Outline files that could not be read or are not at the image's size, with the
+    /// reason: their boxes get no boundary measure, and the detection rates are unaffected.
+    pub unreadable: Vec<String>,
 }
 
 /// The dataset: every image of every class folder, sorted by class then name.
@@ -322,11 +325,18 @@ impl ImageEntry {
         load_gray_sized(&self.edges_path, self.width, self.height)
     }
 
-    /// Loads, thins and matches the outlines to the boxes.
-    pub fn load_outlines(&self) -> Result<MatchedOutlines> {
-        let mut instances = Vec::new();
+    /// Loads, thins and matches the outlines to the boxes; a file that cannot be used is
+    /// set aside in [`MatchedOutlines::unreadable`].
+    pub fn load_outlines(&self) -> MatchedOutlines {
+        let (mut instances, mut unreadable) = (Vec::new(), Vec::new());
         for path in &self.outline_files {
-            let gray = load_gray_sized(path, self.width, self.height)?;
+            let gray = match load_gray_sized(path, self.width, self.height) {
+                Ok(gray) => gray,
+                Err(e) => {
+                    unreadable.push(e.to_string());
+                    continue;
+                }
+            };
             let what = path.display().to_string();
             match self.class.outline_kind() {
                 OutlineKind::MaskPerInstance => {
@@ -346,7 +356,9 @@ impl ImageEntry {
                 }
             }
         }
-        Ok(match_outlines(&self.boxes, instances))
+        let mut matched = match_outlines(&self.boxes, instances);
+        matched.unreadable = unreadable;
+        matched
     }
 }
 
@@ -419,6 +431,7 @@ fn match_outlines(boxes: &[Box4], outlines: Vec<Outline>) -> MatchedOutlines {
     let mut result = MatchedOutlines {
         per_box: vec![None; boxes.len()],
         unmatched: Vec::new(),
+        unreadable: Vec::new(),
     };
     for (outline, b) in outlines.into_iter().zip(box_of) {
         match b {
@@ -484,6 +497,20 @@ mod tests {
         );
         let mug = set.images.iter().find(|i| i.class == Class::Mugs).unwrap();
         assert_eq!(mug.outline_files, vec![mugs.join("one_mugs_outlines.pgm")]);
+        // An outline file that is no image, or not at the image's size, is set aside with
+        // its reason; the box just has no outline.
+        let read = mug.load_outlines();
+        assert_eq!(read.per_box, vec![None]);
+        assert_eq!(read.unreadable.len(), 1, "{:?}", read.unreadable);
+        image::GrayImage::new(20, 15)
+            .save(mugs.join("one_mugs_outlines.pgm"))
+            .unwrap();
+        let read = mug.load_outlines();
+        assert!(
+            read.unreadable[0].contains("is 20x15 but its image is 40x30"),
+            "{:?}",
+            read.unreadable
+        );
         // An image without its edge map is an error that names the file.
         std::fs::remove_file(mugs.join("one_edges.tif")).unwrap();
         let err = Dataset::open(root.path()).unwrap_err().to_string();

@@ -181,7 +181,11 @@ fn evaluate_class(
         let boundary = match strict.matched[k] {
             Some(g) => {
                 if !outlines.contains_key(image) {
-                    outlines.insert(*image, dataset.images[*image].load_outlines()?);
+                    let read = dataset.images[*image].load_outlines();
+                    for why in &read.unreadable {
+                        tracing::warn!("{why}: left out of the boundary measure");
+                    }
+                    outlines.insert(*image, read);
                 }
                 outlines[image].per_box[g].as_ref().map(|o| {
                     let outline: Vec<[i64; 2]> = o
