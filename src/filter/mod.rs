@@ -80,6 +80,8 @@ struct Step {
     log_total: f64,
     /// Its candidates: `arena[cands.0..cands.1]` (one buffer for all leaves of a step).
     cands: (usize, usize),
+    /// The Gaussian of eqs. (7)-(9) over them, fitted once for the leaf.
+    proposal: Option<proposal::Proposal>,
 }
 
 /// One particle: a leaf of the trajectory tree, its weight and its walking state.
@@ -215,6 +217,7 @@ pub fn run(
                     total,
                     log_total: total.ln(),
                     cands: (at, arena.len()),
+                    proposal: proposal::Proposal::fit(&cands, 1.0),
                 }
             });
             let sc = &arena[st.cands.0..st.cands.1];
@@ -222,7 +225,7 @@ pub fn run(
             let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
                 None
             } else {
-                proposal::draw(sc, st.sigma, 1.0, rng)
+                st.proposal.and_then(|g| g.draw(sc, st.sigma, rng))
             };
             let (center, pose, lik) = match pick {
                 Some(i) => (sc[i].center, sc[i].xyr, sc[i].likelihood),

@@ -78,32 +78,58 @@ fn cholesky(cov: &[[f64; 3]; 3], reg: f64) -> [[f64; 3]; 3] {
     l
 }
 
-/// Eq. (7): draws `x ~ N(μ, Σ)` and returns the index of the candidate nearest to it (the
-/// proposal lives on center points). `scale` `[σ_xy, σ_r]` makes the distance unitless;
-/// `reg` (pixels²) keeps Σ positive definite when the candidates are collinear.
-pub fn draw(cands: &[Candidate], scale: [f64; 2], reg: f64, rng: &mut impl Rng) -> Option<usize> {
-    let (mu, cov) = gaussian(cands)?;
-    let l = cholesky(&cov, reg);
-    let z: [f64; 3] = [
-        StandardNormal.sample(rng),
-        StandardNormal.sample(rng),
-        StandardNormal.sample(rng),
-    ];
-    let mut x = mu;
-    for i in 0..3 {
-        for j in 0..=i {
-            x[i] += l[i][j] * z[j];
-        }
+/// Eqs. (7)-(9) fitted to one set of candidates: the mean `μ` and the Cholesky factor of
+/// `Σ` (regularised by `reg`, pixels², so that collinear candidates still give a positive
+/// definite `Σ`). Particles on one leaf share their candidates, so the fit is made once per
+/// leaf and step, and each particle only draws through it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proposal {
+    mu: [f64; 3],
+    l: [[f64; 3]; 3],
+}
+
+impl Proposal {
+    /// The Gaussian of eqs. (8)-(9) over `cands`; `None` if their weights are all zero.
+    pub fn fit(cands: &[Candidate], reg: f64) -> Option<Self> {
+        let (mu, cov) = gaussian(cands)?;
+        Some(Proposal {
+            mu,
+            l: cholesky(&cov, reg),
+        })
     }
-    let dist = |c: &Candidate| {
-        let dx = (c.xyr[0] - x[0]) / scale[0];
-        let dy = (c.xyr[1] - x[1]) / scale[0];
-        let dr = (c.xyr[2] - x[2]) / scale[1];
-        dx * dx + dy * dy + dr * dr
-    };
-    (0..cands.len())
-        .filter(|&i| cands[i].mass() > 0.0)
-        .min_by(|&a, &b| dist(&cands[a]).total_cmp(&dist(&cands[b])))
+
+    /// Eq. (7): draws `x ~ N(μ, Σ)` and returns the index of the candidate of `cands` (those
+    /// the proposal was fitted to) nearest to it: the proposal lives on center points.
+    /// `scale` `[σ_xy, σ_r]` makes the distance unitless.
+    pub fn draw(&self, cands: &[Candidate], scale: [f64; 2], rng: &mut impl Rng) -> Option<usize> {
+        let z: [f64; 3] = [
+            StandardNormal.sample(rng),
+            StandardNormal.sample(rng),
+            StandardNormal.sample(rng),
+        ];
+        let mut x = self.mu;
+        // x = μ + L z, L lower triangular: row i takes z[0..=i].
+        for ((xi, row), i) in x.iter_mut().zip(&self.l).zip(0..) {
+            for (lij, zj) in row.iter().zip(&z).take(i + 1) {
+                *xi += lij * zj;
+            }
+        }
+        let dist = |c: &Candidate| {
+            let dx = (c.xyr[0] - x[0]) / scale[0];
+            let dy = (c.xyr[1] - x[1]) / scale[0];
+            let dr = (c.xyr[2] - x[2]) / scale[1];
+            dx * dx + dy * dy + dr * dr
+        };
+        (0..cands.len())
+            .filter(|&i| cands[i].mass() > 0.0)
+            .min_by(|&a, &b| dist(&cands[a]).total_cmp(&dist(&cands[b])))
+    }
+}
+
+/// Eq. (7) in one call: fits the proposal to `cands` and draws through it (no random
+/// number is used when the weights are all zero).
+pub fn draw(cands: &[Candidate], scale: [f64; 2], reg: f64, rng: &mut impl Rng) -> Option<usize> {
+    Proposal::fit(cands, reg)?.draw(cands, scale, rng)
 }
 
 #[cfg(test)]
@@ -143,5 +169,33 @@ mod tests {
         let mut kept: Vec<u32> = v.iter().map(|c| c.center.unwrap()).collect();
         kept.sort_unstable();
         assert_eq!(kept, vec![1, 2]);
+    }
+
+    #[test]
+    fn one_fit_per_leaf_draws_as_a_fit_per_particle_would() {
+        // The filter fits once per leaf and step and lets every particle on the leaf draw
+        // through that fit: the same picks, from the same random numbers, as fitting anew.
+        let cands = [cand(0, 0.0, 0.3), cand(1, 6.0, 1.0), cand(2, 9.0, 0.6)];
+        let fitted = Proposal::fit(&cands, 1.0).unwrap();
+        let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(4), ChaCha8Rng::seed_from_u64(4));
+        let shared: Vec<_> = (0..50)
+            .map(|_| fitted.draw(&cands, [3.0, 3.0], &mut a))
+            .collect();
+        let anew: Vec<_> = (0..50)
+            .map(|_| draw(&cands, [3.0, 3.0], 1.0, &mut b))
+            .collect();
+        assert_eq!(shared, anew);
+        assert!(
+            shared.contains(&Some(0)) && shared.contains(&Some(2)),
+            "{shared:?}"
+        );
+        // No weight at all: no proposal, and no random number used.
+        assert!(Proposal::fit(&[cand(0, 0.0, 0.0)], 1.0).is_none());
+        let mut c = ChaCha8Rng::seed_from_u64(4);
+        assert_eq!(draw(&[cand(0, 0.0, 0.0)], [3.0, 3.0], 1.0, &mut c), None);
+        assert_eq!(
+            c.random::<u64>(),
+            ChaCha8Rng::seed_from_u64(4).random::<u64>()
+        );
     }
 }
