@@ -21,6 +21,28 @@ pub struct Placement {
 }
 
 impl Placement {
+    /// The placement's exact bits, as a hash key.
+    fn key(&self) -> [u64; 5] {
+        [
+            self.t[0].to_bits(),
+            self.t[1].to_bits(),
+            self.scale.to_bits(),
+            self.aspect.to_bits(),
+            self.theta.to_bits(),
+        ]
+    }
+
+    /// Whether `other` is this placement but for rounding (every parameter within 1e-9 of
+    /// its size, or 1e-9 absolute).
+    fn near(&self, other: &Placement) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
+        close(self.t[0], other.t[0])
+            && close(self.t[1], other.t[1])
+            && close(self.scale, other.scale)
+            && close(self.aspect, other.aspect)
+            && close(self.theta, other.theta)
+    }
+
     /// Maps a model point into the image.
     pub fn apply(&self, m: [f64; 2]) -> [f64; 2] {
         let v = self.apply_vec(m);
@@ -858,11 +880,19 @@ pub fn refine(
     let b = bbox_of(&pts);
     let size = (b[2] - b[0]).hypot(b[3] - b[1]);
     let mut step = [0.04 * size, 0.04 * size, 0.06, 0.06, 0.04];
+    // Placements already verified: none of them can beat the best any more (the best only
+    // rises, and each was taken when it did), so a sweep after a move, or the last sweep of a
+    // round, skips the neighbours it saw before. Keys are the exact bits.
+    let mut seen: rustc_hash::FxHashSet<[u64; 5]> = Default::default();
+    seen.insert(start.key());
     for _ in 0..rounds {
         let mut improved = true;
         while improved {
             improved = false;
             for (k, &st) in step.iter().enumerate() {
+                // The placement a move down the coordinate left: the move back up from the
+                // new best lands on it again, but for rounding.
+                let mut left: Option<Placement> = None;
                 for sign in [-1.0, 1.0] {
                     let mut pl = best.placement;
                     let d = sign * st;
@@ -881,8 +911,12 @@ pub fn refine(
                         }
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
+                    if left.is_some_and(|b| b.near(&pl)) || !seen.insert(pl.key()) {
+                        continue;
+                    }
                     let v = verify(grid, outline, pl, check, clutter);
                     if v.score > best.score + 1e-9 {
+                        left = Some(best.placement);
                         best = v;
                         improved = true;
                     }
@@ -1188,6 +1222,50 @@ mod tests {
             theta: 0.0,
         };
         (p, m, pl)
+    }
+
+    #[test]
+    fn refinement_climbs_from_a_displaced_placement_and_keeps_a_true_one() {
+        let (p, m, truth) = placed_bottle();
+        let segs = placed_outline_segments(&m, &truth);
+        let grid = SegmentGrid::new(&segs, 400, 300, 16.0);
+        let outline = Outline::of(&m, 200);
+        let check = Check::of(&p);
+        let at_truth = verify(&grid, &outline, truth, &check, None).score;
+        // From the true placement the local search has nowhere better to go.
+        let kept = refine(&grid, &outline, truth, &check, 3);
+        assert!(
+            (kept.score - at_truth).abs() < 1e-9,
+            "{} against {at_truth}",
+            kept.score
+        );
+        assert_eq!(kept.placement, truth);
+        // Displaced by 4 px and 3 px (the tolerance is 3% of the box diagonal, 6.7 px): the
+        // search climbs (it is a pattern search; it need not reach the truth itself).
+        let off = Placement {
+            t: [truth.t[0] + 4.0, truth.t[1] - 3.0],
+            ..truth
+        };
+        let before = verify(&grid, &outline, off, &check, None).score;
+        let r = refine(&grid, &outline, off, &check, 3);
+        assert!(before < 0.5 * at_truth, "before {before}, truth {at_truth}");
+        assert!(
+            r.score > before + 0.15,
+            "refined {}, before {before}",
+            r.score
+        );
+        // No rounds: the start, verified as it is.
+        let same = refine(&grid, &outline, off, &check, 0);
+        assert_eq!(same.placement, off);
+        assert!((same.score - before).abs() < 1e-12);
+        // The test that lets a sweep skip the move back onto the placement it left.
+        let back = Placement {
+            t: [off.t[0] - 0.3 + 0.3, off.t[1]],
+            scale: off.scale * (-0.06f64).exp() * 0.06f64.exp(),
+            ..off
+        };
+        assert!(off.near(&back));
+        assert!(!off.near(&Placement { theta: 1e-6, ..off }));
     }
 
     #[test]
