@@ -21,17 +21,6 @@ pub struct Placement {
 }
 
 impl Placement {
-    /// The placement's exact bits, as a hash key.
-    fn key(&self) -> [u64; 5] {
-        [
-            self.t[0].to_bits(),
-            self.t[1].to_bits(),
-            self.scale.to_bits(),
-            self.aspect.to_bits(),
-            self.theta.to_bits(),
-        ]
-    }
-
     /// Whether `other` is this placement but for rounding (every parameter within 1e-9 of
     /// its size, or 1e-9 absolute).
     fn near(&self, other: &Placement) -> bool {
@@ -881,18 +870,15 @@ pub fn refine(
     let size = (b[2] - b[0]).hypot(b[3] - b[1]);
     let mut step = [0.04 * size, 0.04 * size, 0.06, 0.06, 0.04];
     // Placements already verified: none of them can beat the best any more (the best only
-    // rises, and each was taken when it did), so a sweep after a move, or the last sweep of a
-    // round, skips the neighbours it saw before. Keys are the exact bits.
-    let mut seen: rustc_hash::FxHashSet<[u64; 5]> = Default::default();
-    seen.insert(start.key());
+    // rises, and each was taken when it did), so a sweep after a move, the move back onto
+    // the placement a move just left (the same but for rounding), and the last sweep of a
+    // round skip the neighbours they saw before. A few dozen a search: a list suffices.
+    let mut seen: Vec<Placement> = vec![start];
     for _ in 0..rounds {
         let mut improved = true;
         while improved {
             improved = false;
             for (k, &st) in step.iter().enumerate() {
-                // The placement a move down the coordinate left: the move back up from the
-                // new best lands on it again, but for rounding.
-                let mut left: Option<Placement> = None;
                 for sign in [-1.0, 1.0] {
                     let mut pl = best.placement;
                     let d = sign * st;
@@ -911,12 +897,12 @@ pub fn refine(
                         }
                         _ => pl.theta = (pl.theta + d).clamp(-max_rot, max_rot),
                     }
-                    if left.is_some_and(|b| b.near(&pl)) || !seen.insert(pl.key()) {
+                    if seen.iter().any(|q| q.near(&pl)) {
                         continue;
                     }
+                    seen.push(pl);
                     let v = verify(grid, outline, pl, check, clutter);
                     if v.score > best.score + 1e-9 {
-                        left = Some(best.placement);
                         best = v;
                         improved = true;
                     }
