@@ -88,7 +88,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   rarity_power: 0.3         # verification: an outline point weighs (share of outline points with its orientation)^-this, mean 1 (0 = all alike)
   strength_gamma: 0.5       # verification: a segment backs the outline by its edge strength^this
   strength_reference: 0.9   # ... strength relative to this quantile of the frame's segment strengths (0 = absolute)
-  symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points)
+  symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points; paths: geometric mean)
   overshoot_weight: 0.25    # final score x (1 - this * share of the backing segments' length running on past the outline)
   clutter_power: 1.0        # final score x (1 - clutter)^this: 1 = excess of outline support over clutter, 0 = clutter-normalised
   mirror: false             # also search each model mirrored (handle on the other side), competing in NMS

@@ -340,7 +340,8 @@ pub struct DetectionParams {
     /// of its segments' strengths counts as full strength (0 = absolute strengths).
     pub strength_reference: f64,
     /// The final score is the verification-and-walk score times `1 − w + w·symmetry`,
-    /// `symmetry` being how much of the placed skeleton center points back (0 = ignored).
+    /// `symmetry` being how much of the placed skeleton center points back, the geometric
+    /// mean over its paths (0 = ignored).
     pub symmetry_weight: f64,
     /// Final score times `1 − this × overshoot`, the share of the backing segments' length
     /// that runs on past the outline (`verify::overshoot`; 0 = off).

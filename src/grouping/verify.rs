@@ -919,7 +919,11 @@ pub fn refine(
 /// model's skeleton is backed by center points (Sect. 4). Each placed path point `k`, with
 /// disk radius `ρ = s R_k` and skeleton direction `φ_k`, takes the best center point within
 /// `ρ/2` whose radius is within `ρ/2` and whose axis is within the orientation tolerance:
-/// `(1 − d/(ρ/2)) (1 − |r − ρ|/(ρ/2))`. The mean over all points of all paths is in 0..1.
+/// `(1 − d/(ρ/2)) (1 − |r − ρ|/(ρ/2))`. Each path scores the mean over its points, and
+/// the paths combine by their geometric mean (in 0..1): a hypothesis needs every part of
+/// the skeleton backed, a mug's handle as well as its body, so one unbacked path costs
+/// more than the others can make up (with the plain mean over all points it cost no more
+/// than its share of the points).
 /// Clutter seldom has pairs of segments facing each other at the right distance all along
 /// a skeleton; a shape that shares only its outline with the model (a rectangle under a
 /// mug's handle) leaves the other path's points unbacked.
@@ -930,10 +934,16 @@ pub fn skeleton_support(
     pl: &Placement,
     sin_tol: f64,
 ) -> f64 {
-    let (mut sum, mut count) = (0.0, 0usize);
+    // The product of the paths' mean supports; its root is exact for one path (`powf(1)`),
+    // which leaves a one-path model's support the mean over its points.
+    let (mut product, mut paths) = (1.0, 0usize);
     for path in &model.paths {
         let pts = &path.points;
         let n = pts.len();
+        if n == 0 {
+            continue;
+        }
+        let mut sum = 0.0;
         for k in 0..n {
             let (a, b) = (pts[k.saturating_sub(1)], pts[(k + 1).min(n - 1)]);
             let t = pl.apply_vec([b.x - a.x, b.y - a.y]);
@@ -953,10 +963,15 @@ pub fn skeleton_support(
                 best = best.max(v);
             });
             sum += best;
-            count += 1;
         }
+        product *= sum / n as f64;
+        paths += 1;
     }
-    if count == 0 { 0.0 } else { sum / count as f64 }
+    if paths == 0 {
+        0.0
+    } else {
+        product.powf(1.0 / paths as f64)
+    }
 }
 
 /// The model's outline polygon placed in the image, as segments (edges of 3 px or more):
@@ -1274,6 +1289,19 @@ mod tests {
         let off = skeleton_support(&cps, &index, &m, &shifted, sin_tol);
         assert!(on > 0.5, "on {on}");
         assert!(off < 0.5 * on, "off {off}, on {on}");
+        // Paths combine by their geometric mean: the same path twice scores as once; a
+        // second path lying where no center points are (beside the bottle) costs far more
+        // than its half of the points would.
+        let mut twice = m.clone();
+        twice.paths.push(m.paths[0].clone());
+        let again = skeleton_support(&cps, &index, &twice, &pl, sin_tol);
+        assert!((again - on).abs() < 1e-12, "{again} against {on}");
+        let mut beside = m.clone();
+        let mut away = m.paths[0].clone();
+        away.points.iter_mut().for_each(|q| q.x += 1.5 * m.width);
+        beside.paths.push(away);
+        let half = skeleton_support(&cps, &index, &beside, &pl, sin_tol);
+        assert!(half < 0.25 * on, "one path backed: {half}, both: {on}");
     }
 
     #[test]
