@@ -4,12 +4,13 @@
 # default.
 #
 # Measured on the ETHZ development split (eval --jobs 1: one core, idle 2-core machine,
-# 2026-12-18; seeds 1, 2, 3 alike):
-#   defaults:     mean DR@0.4 FPPI 0.903, median 56-73 ms / p95 149-205 ms per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.888, median 39-42 ms / p95 99-115 ms per image-model pair
-#   (the spread is this VM's speed drifting between runs; with 5 walks instead of 6: 0.873;
-#   with 12 vote seeds and 40 particles, the defaults' 0.903 / 0.900 / 0.900 on seeds
-#   1 / 2 / 3 at a median of 44-51 ms)
+# 2026-12-18; accuracy on seeds 1 / 2 / 3):
+#   defaults:     mean DR@0.4 FPPI 0.906 / 0.903 / 0.903, median 56-73 ms / p95 149-205 ms
+#                 per image-model pair
+#   this preset:  mean DR@0.4 FPPI 0.891 on all three, median 39-42 ms / p95 99-115 ms
+#   (the spread is this VM's speed drifting between runs; with 5 walks instead of 6, on an
+#   earlier build: 0.873; with 12 vote seeds and 40 particles, the defaults' 0.906 / 0.903 /
+#   0.903 at a median of 44-51 ms)
 filter:
   particles: 50             # the paper's 100 halved: the walks start from verified placements
 detection:

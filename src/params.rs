@@ -392,9 +392,23 @@ pub struct DetectionParams {
     /// grouped contour follows the image's segments on for up to this fraction of the
     /// placed model's height, and the box takes them in (0 = never).
     pub open_end_reach: f64,
-    /// The box is that of the grouped contour (`true`) or of the placed (refined) model
-    /// outline (`false`, the default: a partial contour undershoots the object's box).
-    pub bbox_from_contour: bool,
+    /// What a detection's box encloses ([`BoxFrom`]).
+    pub bbox: BoxFrom,
+}
+
+/// What a detection's box encloses (`detection.bbox`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoxFrom {
+    /// The placed (refined, elastically bent) model outline, and the segments the contour
+    /// follows on from a drawing's free line ends.
+    Outline,
+    /// The grouped contour's segments alone (a partial contour undershoots the object).
+    Contour,
+    /// Both (the default): the outline's box grown to hold every grouped segment, so that
+    /// a part the rigid outline cannot reach (a giraffe's neck or legs bent otherwise than
+    /// drawn, which the walk and the contour follow) is inside the box.
+    OutlineAndContour,
 }
 
 impl Default for DetectionParams {
@@ -437,7 +451,7 @@ impl Default for DetectionParams {
             elastic_steps: 2,
             elastic_link: 4,
             open_end_reach: 0.15,
-            bbox_from_contour: false,
+            bbox: BoxFrom::OutlineAndContour,
         }
     }
 }

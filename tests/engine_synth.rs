@@ -66,7 +66,10 @@ fn scene(
 }
 
 fn detect(shape: &str, sc: &Scene) -> Vec<Detection> {
-    let params = Params::default();
+    detect_with(shape, sc, Params::default())
+}
+
+fn detect_with(shape: &str, sc: &Scene, params: Params) -> Vec<Detection> {
     let m = model::build_builtin(shape, &params.model).expect("model");
     let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
     pipeline
@@ -175,6 +178,59 @@ fn same_seed_same_result() {
     let b = detect("swan", &sc);
     assert_eq!(a, b);
     assert!(!a.is_empty());
+}
+
+#[test]
+fn the_box_holds_the_placed_outline_and_every_grouped_segment() {
+    use contour_grouping::params::BoxFrom;
+    // Clutter crossing the bottle leaves grouped segments running past its outline.
+    let sc = scene("bottle", 320, 240, [160.0, 120.0], 140.0, |s| {
+        s.clutter_lines = 40
+    });
+    let best = |bbox: BoxFrom| {
+        let mut p = Params::default();
+        p.detection.bbox = bbox;
+        // No box vote: each box is the best hypothesis' own.
+        p.detection.box_vote_ratio = 1.0;
+        let dets = detect_with("bottle", &sc, p);
+        dets.into_iter().next().expect("a detection")
+    };
+    let (outline, contour, both) = (
+        best(BoxFrom::Outline),
+        best(BoxFrom::Contour),
+        best(BoxFrom::OutlineAndContour),
+    );
+    // The same hypothesis each time: the box decides neither its score nor its segments.
+    assert_eq!(outline.score, both.score);
+    assert_eq!(outline.segments, both.segments);
+    assert!(!both.segments.is_empty());
+    let ends = |d: &Detection| {
+        let mut b = [f64::INFINITY, f64::INFINITY, 0.0f64, 0.0f64];
+        for s in &d.segments {
+            for q in [s.a, s.b] {
+                b = [
+                    b[0].min(q[0]),
+                    b[1].min(q[1]),
+                    b[2].max(q[0]),
+                    b[3].max(q[1]),
+                ];
+            }
+        }
+        b
+    };
+    let close = |a: [f64; 4], b: [f64; 4]| (0..4).all(|i| (a[i] - b[i]).abs() < 1e-9);
+    assert!(close(contour.bbox, ends(&contour)), "{:?}", contour.bbox);
+    let (o, c) = (outline.bbox, ends(&both));
+    let union = [
+        o[0].min(c[0]),
+        o[1].min(c[1]),
+        o[2].max(c[2]),
+        o[3].max(c[3]),
+    ];
+    assert!(close(both.bbox, union), "{:?} against {union:?}", both.bbox);
+    // The scene tells the modes apart: some grouped segment runs past the outline's box.
+    assert!(!close(both.bbox, outline.bbox), "{:?}", both.bbox);
+    assert!(iou(&both.bbox, &sc.truth.objects[0].bbox) >= 0.5);
 }
 
 /// Counts filter steps and checks what each step shows.

@@ -17,7 +17,7 @@ use super::detect::FrameData;
 use super::verify::{Bent, Outline, SegmentGrid, Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
-use crate::params::Params;
+use crate::params::{BoxFrom, Params};
 use crate::segments::Segment;
 
 /// Samples per segment when testing whether it lies along the outline.
@@ -259,18 +259,21 @@ pub fn detection(
         ));
     }
     segments.extend(beyond.iter().map(|&s| fd.segments[s]));
-    let bbox = if p.detection.bbox_from_contour && !segments.is_empty() {
-        let ends: Vec<[f64; 2]> = segments.iter().flat_map(|s| [s.a, s.b]).collect();
-        bbox_of(&ends)
-    } else {
-        let mut ends = vec![[ob[0], ob[1]], [ob[2], ob[3]]];
-        ends.extend(
-            beyond
-                .iter()
-                .flat_map(|&s| [fd.segments[s].a, fd.segments[s].b]),
-        );
-        bbox_of(&ends)
+    // `segments` holds the ones followed beyond the free line ends too.
+    let grouped = segments.iter().flat_map(|s| [s.a, s.b]);
+    let outline = [[ob[0], ob[1]], [ob[2], ob[3]]].into_iter();
+    let ends: Vec<[f64; 2]> = match p.detection.bbox {
+        BoxFrom::Contour if !segments.is_empty() => grouped.collect(),
+        BoxFrom::OutlineAndContour => outline.chain(grouped).collect(),
+        BoxFrom::Outline | BoxFrom::Contour => outline
+            .chain(
+                beyond
+                    .iter()
+                    .flat_map(|&s| [fd.segments[s].a, fd.segments[s].b]),
+            )
+            .collect(),
     };
+    let bbox = bbox_of(&ends);
     // A box reaches no farther than the image: the object's part outside is not seen.
     let (w, h) = (fd.width as f64, fd.height as f64);
     let bbox = [
