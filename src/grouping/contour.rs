@@ -265,6 +265,7 @@ pub fn detection(
     let ends: Vec<[f64; 2]> = match p.detection.bbox {
         BoxFrom::Contour if !segments.is_empty() => grouped.collect(),
         BoxFrom::OutlineAndContour => outline.chain(grouped).collect(),
+        // (A contour of no segments has the outline's box.)
         BoxFrom::Outline | BoxFrom::Contour => outline
             .chain(
                 beyond

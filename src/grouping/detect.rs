@@ -294,8 +294,9 @@ pub struct Hypothesis {
 /// explains the outline better than its placement replaces it. The score of a hypothesis:
 /// its elastic outline support above the clutter of its box (`clutter_power`), times the
 /// share of its skeleton that center points back (`symmetry_weight`, the paper's local
-/// symmetry; [`verify::skeleton_support`], a geometric mean over the paths), times `1 − overshoot_weight × overshoot` (its backing segments running on
-/// past the outline, [`verify::overshoot`]).
+/// symmetry; [`verify::skeleton_support`], a geometric mean over the paths), times
+/// `1 − overshoot_weight × overshoot` (its backing segments running on past the outline,
+/// [`verify::overshoot`]).
 pub fn hypotheses(
     fd: &FrameData<'_>,
     model: &ShapeModel,
