@@ -5,9 +5,9 @@
 #
 # Measured on the ETHZ development split (eval --jobs 1: one core, idle 2-core machine,
 # 2026-12-18; accuracy on seeds 1 / 2 / 3):
-#   defaults:     mean DR@0.4 FPPI 0.906 / 0.903 / 0.903, median 56-73 ms / p95 149-205 ms
+#   defaults:     mean DR@0.4 FPPI 0.906 / 0.903 / 0.903, median 56-76 ms / p95 149-224 ms
 #                 per image-model pair
-#   this preset:  mean DR@0.4 FPPI 0.891 on all three, median 39-42 ms / p95 99-115 ms
+#   this preset:  mean DR@0.4 FPPI 0.891 on all three, median 39-45 ms / p95 99-126 ms
 #   (the spread is this VM's speed drifting between runs; with 5 walks instead of 6, on an
 #   earlier build: 0.873; with 12 vote seeds and 40 particles, the defaults' 0.906 / 0.903 /
 #   0.903 at a median of 44-51 ms)
