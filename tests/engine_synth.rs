@@ -182,6 +182,7 @@ fn same_seed_same_result() {
 
 #[test]
 fn the_box_holds_the_placed_outline_and_every_grouped_segment() {
+    use contour_grouping::grouping::verify::bbox_of;
     use contour_grouping::params::BoxFrom;
     // Clutter crossing the bottle leaves grouped segments running past its outline.
     let sc = scene("bottle", 320, 240, [160.0, 120.0], 140.0, |s| {
@@ -204,29 +205,19 @@ fn the_box_holds_the_placed_outline_and_every_grouped_segment() {
     assert_eq!(outline.score, both.score);
     assert_eq!(outline.segments, both.segments);
     assert!(!both.segments.is_empty());
-    let ends = |d: &Detection| {
-        let mut b = [f64::INFINITY, f64::INFINITY, 0.0f64, 0.0f64];
-        for s in &d.segments {
-            for q in [s.a, s.b] {
-                b = [
-                    b[0].min(q[0]),
-                    b[1].min(q[1]),
-                    b[2].max(q[0]),
-                    b[3].max(q[1]),
-                ];
-            }
-        }
-        b
-    };
+    // The segments' ends, boxed by the engine's own `bbox_of`.
+    let ends =
+        |d: &Detection| -> Vec<[f64; 2]> { d.segments.iter().flat_map(|s| [s.a, s.b]).collect() };
     let close = |a: [f64; 4], b: [f64; 4]| (0..4).all(|i| (a[i] - b[i]).abs() < 1e-9);
-    assert!(close(contour.bbox, ends(&contour)), "{:?}", contour.bbox);
-    let (o, c) = (outline.bbox, ends(&both));
-    let union = [
-        o[0].min(c[0]),
-        o[1].min(c[1]),
-        o[2].max(c[2]),
-        o[3].max(c[3]),
-    ];
+    assert!(
+        close(contour.bbox, bbox_of(&ends(&contour))),
+        "{:?}",
+        contour.bbox
+    );
+    let o = outline.bbox;
+    let mut corners = vec![[o[0], o[1]], [o[2], o[3]]];
+    corners.extend(ends(&both));
+    let union = bbox_of(&corners);
     assert!(close(both.bbox, union), "{:?} against {union:?}", both.bbox);
     // The scene tells the modes apart: some grouped segment runs past the outline's box.
     assert!(!close(both.bbox, outline.bbox), "{:?}", both.bbox);
