@@ -392,6 +392,10 @@ pub struct DetectionParams {
     /// grouped contour follows the image's segments on for up to this fraction of the
     /// placed model's height, and the box takes them in (0 = never).
     pub open_end_reach: f64,
+    /// Sect. 3, step 4: a segment joins the grouped contour when its samples along the
+    /// placed outline (within the tolerance, orientation matching) run over at least this
+    /// share of its length; it joins cut to that run (1 = only wholly along).
+    pub contour_along: f64,
     /// What a detection's box encloses ([`BoxFrom`]).
     pub bbox: BoxFrom,
 }
@@ -451,6 +455,7 @@ impl Default for DetectionParams {
             elastic_steps: 2,
             elastic_link: 4,
             open_end_reach: 0.15,
+            contour_along: 0.6,
             bbox: BoxFrom::OutlineAndContour,
         }
     }
@@ -660,6 +665,12 @@ impl Params {
         c.non_negative("detection.rarity_power", d.rarity_power);
         c.at_least("detection.elastic_steps", d.elastic_steps, 1);
         c.non_negative("detection.open_end_reach", d.open_end_reach);
+        c.within("detection.contour_along", d.contour_along, 0.0, 1.0);
+        c.holds(
+            "detection.contour_along",
+            d.contour_along > 0.0,
+            "must be above 0 (a share of the segment's length)",
+        );
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
         c.within("detection.max_aspect", d.max_aspect, 1.0, 4.0);
         c.positive("detection.verify_tolerance", d.verify_tolerance);

@@ -5,7 +5,8 @@
 //! bottle's base, a swan's beak) are never source segments; and a walk may step on a
 //! distractor between the sides. A walk segment is kept when it lies along the placed outline
 //! (within twice the verification tolerance, orientation matching); a segment the walk did not
-//! visit joins when it lies along the outline within the tolerance. The outline is taken as
+//! visit joins when it lies along the outline within the tolerance. Either must lie along for
+//! `detection.contour_along` of its length and joins cut to that part. The outline is taken as
 //! the elastic verification bent it (each arc at its best shift). The contour is ordered
 //! along the outline; the segments along a mask's hole borders (a mug handle's inner side)
 //! follow. Where a line drawing stops short of closing the object (its free line
@@ -24,20 +25,21 @@ use crate::segments::Segment;
 const ALONG_SAMPLES: usize = 9;
 
 /// Where a segment meets the placed outline: its samples (ends and seven between) each lie
-/// within `tol` of an outline point of matching orientation or not, and all of them must,
-/// but for one end sample. Returns the outline index nearest the middle of the samples that
-/// do and the segment cut to them (the whole segment when every sample lies along): a
-/// segment that overshoots a bottle's corner by an eighth of its length joins the contour
-/// without the overshoot, where it was left out before. (Taking segments that lie along
-/// for only half their length, cut to that half, raised the ETHZ boundary recall from 0.65
-/// to 0.73 but lowered the precision from 0.78 to 0.77 and let clutter into the synthetic
-/// faded bottles' contours.)
+/// within `tol` of an outline point of matching orientation or not; the longest run of
+/// consecutive samples that do must span at least `min_along` of the segment's length.
+/// Returns the outline index nearest the middle of that run and the segment cut to it (the
+/// whole segment when every sample lies along): a segment that overshoots a bottle's corner,
+/// or runs on from the outline into clutter, joins the contour without the part that does
+/// not lie along. (`detection.contour_along`: 0.875, every sample but one end's, gave an ETHZ
+/// boundary precision / recall of 0.789 / 0.674; 0.6 gives 0.785 / 0.711 with the same
+/// detection rates; 0.5 lowers them.)
 fn along_outline(
     s: &Segment,
     pts: &[[f64; 2]],
     tans: &[[f64; 2]],
     tol: f64,
     sin_tol: f64,
+    min_along: f64,
 ) -> Option<(usize, Segment)> {
     let d = s.direction();
     let last = ALONG_SAMPLES - 1;
@@ -69,8 +71,8 @@ fn along_outline(
         start = k + 1;
     }
     let (r0, r1) = run;
-    // Every sample along but for one at an end.
-    if r1 - r0 < ALONG_SAMPLES - 1 {
+    // The run's length in sample steps, against the share asked (rounding aside).
+    if ((r1 - r0) as f64 - 1.0) < min_along * last as f64 - 1e-9 {
         return None;
     }
     let mid = hits[(r0 + r1 - 1) / 2]?;
@@ -144,6 +146,7 @@ fn along_curve(
     tans: &[[f64; 2]],
     tau: f64,
     sin_tol: f64,
+    min_along: f64,
     taken: &[(usize, usize, Segment)],
 ) -> Vec<(usize, usize, Segment)> {
     let mut near: Vec<usize> = Vec::new();
@@ -155,7 +158,8 @@ fn along_curve(
     near.into_iter()
         .filter(|s| !taken.iter().any(|&(_, c, _)| c == *s))
         .filter_map(|s| {
-            along_outline(&fd.segments[s], pts, tans, tau, sin_tol).map(|(i, piece)| (i, s, piece))
+            along_outline(&fd.segments[s], pts, tans, tau, sin_tol, min_along)
+                .map(|(i, piece)| (i, s, piece))
         })
         .collect()
 }
@@ -183,6 +187,7 @@ pub fn detection(
     // The outline as the elastic fit bends it: each arc where the edges back it best.
     let (rigid, pts, tans, ob, tau) = (&bent.rigid, &bent.pts, &bent.tans, bent.bbox, bent.tau);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
+    let min_along = p.detection.contour_along;
     // Walk segments, in walk order.
     let mut walked: Vec<usize> = Vec::new();
     let mut skeleton = Vec::new();
@@ -201,11 +206,13 @@ pub fn detection(
     // (outline index, segment, its piece along the outline)
     let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
     for &s in &walked {
-        if let Some((i, piece)) = along_outline(&fd.segments[s], pts, tans, 2.0 * tau, sin_tol) {
+        if let Some((i, piece)) =
+            along_outline(&fd.segments[s], pts, tans, 2.0 * tau, sin_tol, min_along)
+        {
             chosen.push((i, s, piece));
         }
     }
-    let more = along_curve(fd, pts, tans, tau, sin_tol, &chosen);
+    let more = along_curve(fd, pts, tans, tau, sin_tol, min_along, &chosen);
     chosen.extend(more);
     chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
     // The borders of the shape's holes (a mug handle's inner side), each point moved with
@@ -229,7 +236,7 @@ pub fn detection(
         let (hp, ht) =
             Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
         let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
-        let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, &chosen);
+        let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, min_along, &chosen);
         inner.sort_unstable_by_key(|&(i, s, _)| (i, s));
         chosen.extend(inner);
     }
@@ -303,18 +310,31 @@ mod tests {
         let pts: Vec<[f64; 2]> = (0..=80).map(|y| [100.0, y as f64]).collect();
         let tans = vec![[0.0, 1.0]; pts.len()];
         let sin_tol = 30f64.to_radians().sin();
-        let along = |s: Segment| along_outline(&s, &pts, &tans, 3.0, sin_tol);
-        // Wholly along: kept as it is, indexed at its middle.
+        let along = |s: Segment, min: f64| along_outline(&s, &pts, &tans, 3.0, sin_tol, min);
+        // Wholly along: kept as it is, indexed at its middle, whatever the share asked.
         let whole = Segment::new([101.0, 10.0], [101.0, 50.0]);
-        assert_eq!(along(whole), Some((30, whole)));
+        assert_eq!(along(whole, 1.0), Some((30, whole)));
+        assert_eq!(along(whole, 0.6), Some((30, whole)));
         // Overshooting the outline's end by an eighth: cut at its last sample along.
-        let (i, piece) = along(Segment::new([100.0, 40.0], [100.0, 88.0])).expect("kept");
+        let (i, piece) = along(Segment::new([100.0, 40.0], [100.0, 88.0]), 0.875).expect("kept");
         assert_eq!((piece.a, piece.b), ([100.0, 40.0], [100.0, 82.0]));
         assert_eq!(i, 58, "the middle of its eight samples along (y = 58)");
+        // Along for five of its eight sample steps (y 50..80 of 50..98): kept, cut to them,
+        // when 0.6 of its length must lie along; left out when 0.875 must.
+        let (i, piece) = along(Segment::new([100.0, 50.0], [100.0, 98.0]), 0.6).expect("kept");
+        assert_eq!((piece.a, piece.b), ([100.0, 50.0], [100.0, 80.0]));
+        assert_eq!(i, 62, "the middle of its six samples along (y = 62)");
+        assert_eq!(
+            along(Segment::new([100.0, 50.0], [100.0, 98.0]), 0.875),
+            None
+        );
         // Half along (the rest runs on past the end), across, or beside: left out.
-        assert_eq!(along(Segment::new([100.0, 60.0], [100.0, 100.0])), None);
-        assert_eq!(along(Segment::new([90.0, 40.0], [110.0, 40.0])), None);
-        assert_eq!(along(Segment::new([110.0, 10.0], [110.0, 50.0])), None);
+        assert_eq!(
+            along(Segment::new([100.0, 60.0], [100.0, 100.0]), 0.6),
+            None
+        );
+        assert_eq!(along(Segment::new([90.0, 40.0], [110.0, 40.0]), 0.6), None);
+        assert_eq!(along(Segment::new([110.0, 10.0], [110.0, 50.0]), 0.6), None);
     }
 
     #[test]
