@@ -665,11 +665,10 @@ impl Params {
         c.non_negative("detection.rarity_power", d.rarity_power);
         c.at_least("detection.elastic_steps", d.elastic_steps, 1);
         c.non_negative("detection.open_end_reach", d.open_end_reach);
-        c.within("detection.contour_along", d.contour_along, 0.0, 1.0);
         c.holds(
             "detection.contour_along",
-            d.contour_along > 0.0,
-            "must be above 0 (a share of the segment's length)",
+            d.contour_along > 0.0 && d.contour_along <= 1.0,
+            "must lie in (0, 1]: a share of the segment's length",
         );
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
         c.within("detection.max_aspect", d.max_aspect, 1.0, 4.0);
