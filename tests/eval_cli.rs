@@ -87,6 +87,18 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
         "{table}"
     );
 
+    // The same with stdout's reader gone before the table (`| head`): the floor still fails.
+    let mut args = vec!["eval"];
+    args.extend(base);
+    args.extend(["--min-mean-dr", "1.01"]);
+    let out = common::with_closed_stdout(&args);
+    assert!(
+        !out.status.success(),
+        "the 1.01 floor passed into a closed pipe"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("below the required 1.010"), "{err}");
+
     let mut args = base.to_vec();
     args.extend(["--jobs", "2", "--out", two.to_str().unwrap()]);
     let out = eval(&args);

@@ -59,22 +59,22 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     ])?
     .run;
     let summary = replay_with(&run)?;
-    print_summary(&summary);
+    print_summary(&summary)?;
     let out = summary.recorded.mcap.display();
     let image = summary.topics.first().map_or("", |t| t.image.as_str());
     let markers = summary.topics.first().map_or("", |t| t.markers.as_str());
     let contours = summary.topics.first().map_or("", |t| t.contours.as_str());
-    println!();
-    println!("Results: {out}");
-    println!("  the input bag's topics, plus {contours} (contour_grouping_msgs/msg/ContourArray)");
-    println!("  and {markers} (visualization_msgs/msg/MarkerArray), at each image's time.");
-    println!("Look at them:");
-    println!("  Foxglove: open {out}; an Image panel on {image}, and a 3D panel showing {markers}");
-    println!("            (frame `camera`, 1 mm per pixel: x right, y down).");
-    println!("  Rerun:    rerun {out}");
-    println!(
+    outln!();
+    outln!("Results: {out}");
+    outln!("  the input bag's topics, plus {contours} (contour_grouping_msgs/msg/ContourArray)");
+    outln!("  and {markers} (visualization_msgs/msg/MarkerArray), at each image's time.");
+    outln!("Look at them:");
+    outln!("  Foxglove: open {out}; an Image panel on {image}, and a 3D panel showing {markers}");
+    outln!("            (frame `camera`, 1 mm per pixel: x right, y down).");
+    outln!("  Rerun:    rerun {out}");
+    outln!(
         "  ROS 2:    ros2 bag info {out}; ros2 bag play {out}, then rviz2 with a MarkerArray display on {markers}."
     );
-    println!("  Python:   mcap-ros2-support decodes every topic from the schemas in the file.");
+    outln!("  Python:   mcap-ros2-support decodes every topic from the schemas in the file.");
     Ok(())
 }

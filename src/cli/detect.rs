@@ -149,10 +149,17 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
             .collect(),
         elapsed_ms: result.stats.elapsed_ms,
     };
+    // The preview first: a reader of stdout that stops early (`| head`) ends the printout.
+    if let Some(path) = &args.preview {
+        let bg = photo.as_ref().or(keep.edges.as_ref());
+        preview(bg, &keep, &result.detections, result.width, result.height)
+            .save(path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     match args.format {
-        Format::Json => println!("{}", serde_json::to_string(&out)?),
+        Format::Json => outln!("{}", serde_json::to_string(&out)?),
         Format::Text => {
-            println!(
+            outln!(
                 "{}x{}: {} segments, {} center points, {} filter steps, {:.1} ms",
                 out.width,
                 out.height,
@@ -163,7 +170,7 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
             );
             for d in &out.detections {
                 let b = d.bbox;
-                println!(
+                outln!(
                     "{} score {:.3} box [{:.0}, {:.0}, {:.0}, {:.0}] {} segments",
                     d.model,
                     d.score,
@@ -175,12 +182,6 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
                 );
             }
         }
-    }
-    if let Some(path) = &args.preview {
-        let bg = photo.as_ref().or(keep.edges.as_ref());
-        preview(bg, &keep, &result.detections, result.width, result.height)
-            .save(path)
-            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

@@ -80,22 +80,29 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let report = eval::report::evaluate(&dataset, &pairs, &classes)?;
-    print!("{}", report.table());
-    println!("wall time {wall:.1} s with {jobs} job(s)");
+    // The results file first, then the printout, then the floor's verdict: a reader of
+    // stdout that stops early (`| head`) loses neither the file nor a failed floor.
     if let Some(path) = &args.out {
         let text = serde_json::to_string_pretty(&report)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
     }
-    if let Some(floor) = args.min_mean_dr {
-        let got = report.mean.dr_at_0_4_fppi;
-        if got < floor {
-            bail!(
-                "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
-                 (the floor in tests/ethz_floor.json)"
-            );
+    let got = report.mean.dr_at_0_4_fppi;
+    let printed = (|| -> anyhow::Result<()> {
+        out!("{}", report.table());
+        outln!("wall time {wall:.1} s with {jobs} job(s)");
+        if let Some(path) = &args.out {
+            outln!("wrote {}", path.display());
         }
-        println!("mean DR@0.4 FPPI {got:.3} >= floor {floor:.3}");
+        if let Some(floor) = args.min_mean_dr.filter(|&f| got >= f) {
+            outln!("mean DR@0.4 FPPI {got:.3} >= floor {floor:.3}");
+        }
+        Ok(())
+    })();
+    if let Some(floor) = args.min_mean_dr.filter(|&f| got < f) {
+        bail!(
+            "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
+             (the floor in tests/ethz_floor.json)"
+        );
     }
-    Ok(())
+    printed
 }

@@ -1,5 +1,23 @@
 //! The command line: one file per subcommand, all driving the same library core.
 
+/// `println!` for a command's output on stdout, returning the write's error to the caller
+/// (`?`): output piped into a reader that stops early (`| head`) ends the command quietly
+/// ([`main`]) instead of panicking as `println!` does.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
+/// [`outln!`] without the newline.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
 mod common;
 mod demo;
 mod detect;
@@ -77,9 +95,20 @@ pub fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader of stdout went away (`| head`): what it wanted it got, as with any
+        // Unix filter; files the command writes are written before its printout.
+        Err(err) if closed_stdout(&err) => std::process::ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Whether `err` is a write to a stdout whose reader has closed it.
+fn closed_stdout(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }

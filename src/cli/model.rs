@@ -114,9 +114,9 @@ fn build(args: BuildArgs) -> anyhow::Result<()> {
 
 fn show(path: &std::path::Path) -> anyhow::Result<()> {
     let m = ShapeModel::load(path)?;
-    println!("model {} (from {})", m.name, m.source);
-    println!("  size {:.0} x {:.0} px", m.width, m.height);
-    println!("  outline {} vertices", m.outline.len());
+    outln!("model {} (from {})", m.name, m.source);
+    outln!("  size {:.0} x {:.0} px", m.width, m.height);
+    outln!("  outline {} vertices", m.outline.len());
     for (i, p) in m.paths.iter().enumerate() {
         let (a, b) = (p.points[0], p.points[p.points.len() - 1]);
         let len: f64 = p
@@ -125,7 +125,7 @@ fn show(path: &std::path::Path) -> anyhow::Result<()> {
             .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
             .sum();
         let rmax = p.points.iter().map(|q| q.r).fold(0.0, f64::max);
-        println!(
+        outln!(
             "  path {i}{}: {} points, ({:.1},{:.1}) -> ({:.1},{:.1}), length {len:.1}, max radius {rmax:.1}",
             if i == 0 { " (main)" } else { "" },
             p.points.len(),
@@ -136,7 +136,7 @@ fn show(path: &std::path::Path) -> anyhow::Result<()> {
         );
     }
     for n in &m.notes {
-        println!("  note: {n}");
+        outln!("  note: {n}");
     }
     Ok(())
 }

@@ -132,8 +132,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         Some(ReplayAction::MakeBag(m)) => make(m),
         None => {
             let summary = replay_with(&args.run)?;
-            print_summary(&summary);
-            Ok(())
+            print_summary(&summary)
         }
     }
 }
@@ -195,7 +194,7 @@ fn make(args: MakeBagArgs) -> anyhow::Result<()> {
     };
     let rec = make_bag(&spec, &args.out, layout)?;
     let size = std::fs::metadata(&rec.mcap).map(|m| m.len()).unwrap_or(0);
-    println!(
+    outln!(
         "wrote {} messages ({} frames on {}) to {} ({:.1} MB)",
         rec.message_count,
         args.frames,
@@ -331,9 +330,9 @@ fn progress_bar() -> indicatif::ProgressBar {
 }
 
 /// Prints what the replay did (stdout).
-pub fn print_summary(s: &ReplaySummary) {
+pub fn print_summary(s: &ReplaySummary) -> anyhow::Result<()> {
     let out = s.recorded.directory.as_ref().unwrap_or(&s.recorded.mcap);
-    println!(
+    outln!(
         "{} {} -> {}",
         if s.interrupted {
             "interrupted:"
@@ -348,26 +347,30 @@ pub fn print_summary(s: &ReplaySummary) {
         out.display()
     );
     for t in &s.topics {
-        println!("  {} -> {}, {}", t.image, t.contours, t.markers);
+        outln!("  {} -> {}, {}", t.image, t.contours, t.markers);
     }
-    println!(
+    outln!(
         "  frames: {}, detections: {}, input messages copied: {}, {} messages recorded",
-        s.frames, s.detections, s.passed_through, s.recorded.message_count
+        s.frames,
+        s.detections,
+        s.passed_through,
+        s.recorded.message_count
     );
     let skipped: u64 = s.skipped.values().sum();
     if skipped > 0 {
         let reasons: Vec<String> = s.skipped.iter().map(|(r, n)| format!("{r}: {n}")).collect();
-        println!("  frames skipped: {skipped} ({})", reasons.join(", "));
+        outln!("  frames skipped: {skipped} ({})", reasons.join(", "));
     }
     if !s.problems.is_empty() {
-        println!("  damage in the input ({}):", s.problems.len());
+        outln!("  damage in the input ({}):", s.problems.len());
         for p in &s.problems {
-            println!("    {p}");
+            outln!("    {p}");
         }
     }
-    println!(
+    outln!(
         "  {:.2} s, {:.1} images/s",
         s.elapsed.as_secs_f64(),
         s.fps()
     );
+    Ok(())
 }

@@ -80,7 +80,7 @@ pub fn run(args: SegmentsArgs) -> anyhow::Result<()> {
             .save(path)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    println!(
+    outln!(
         "{}: {} edge pixels, {} segments -> {}",
         source.display(),
         out.edge_pixels,

@@ -126,7 +126,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<()> {
             synth::write_scene(scene, &args.out, &format!("frame_{i:04}_"))?;
         }
     }
-    println!(
+    outln!(
         "wrote {} frame(s) to {}",
         args.frames.max(1),
         args.out.display()

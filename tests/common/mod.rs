@@ -58,3 +58,16 @@ pub fn binary() -> PathBuf {
 pub fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temporary folder")
 }
+
+/// Runs `contour_grouping args` with its stdout's reader gone before it prints (as
+/// `contour_grouping ... | head -0` would leave it).
+pub fn with_closed_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
+    let mut child = std::process::Command::new(binary())
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run contour_grouping");
+    drop(child.stdout.take());
+    child.wait_with_output().expect("wait for contour_grouping")
+}
