@@ -2,11 +2,11 @@
 
 /// `println!` for a command's output on stdout, returning the write's error to the caller
 /// (`?`): output piped into a reader that stops early (`| head`) ends the command quietly
-/// ([`main`]) instead of panicking as `println!` does.
+/// ([`ClosedStdout`], [`main`]) instead of panicking as `println!` does.
 macro_rules! outln {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout().lock(), $($arg)*)?
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(crate::cli::stdout_error)?
     }};
 }
 
@@ -14,7 +14,7 @@ macro_rules! outln {
 macro_rules! out {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        write!(std::io::stdout().lock(), $($arg)*)?
+        write!(std::io::stdout().lock(), $($arg)*).map_err(crate::cli::stdout_error)?
     }};
 }
 
@@ -97,7 +97,7 @@ pub fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         // The reader of stdout went away (`| head`): what it wanted it got, as with any
         // Unix filter; files the command writes are written before its printout.
-        Err(err) if closed_stdout(&err) => std::process::ExitCode::SUCCESS,
+        Err(err) if err.is::<ClosedStdout>() => std::process::ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             std::process::ExitCode::FAILURE
@@ -105,10 +105,24 @@ pub fn main() -> std::process::ExitCode {
     }
 }
 
-/// Whether `err` is a write to a stdout whose reader has closed it.
-fn closed_stdout(err: &anyhow::Error) -> bool {
-    err.chain().any(|e| {
-        e.downcast_ref::<std::io::Error>()
-            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
-    })
+/// A command's printout found the reader of stdout gone. Only [`outln!`] and [`out!`] raise
+/// it: a broken pipe anywhere else (a Rerun viewer's connection, say) stays an error.
+#[derive(Debug)]
+struct ClosedStdout;
+
+impl std::fmt::Display for ClosedStdout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("stdout closed by its reader")
+    }
+}
+
+impl std::error::Error for ClosedStdout {}
+
+/// A failed write to stdout as the command's error: [`ClosedStdout`] for a broken pipe.
+fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        ClosedStdout.into()
+    } else {
+        anyhow::Error::new(e).context("writing to stdout")
+    }
 }
