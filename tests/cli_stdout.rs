@@ -3,29 +3,27 @@
 
 mod common;
 
-use std::process::Command;
+use contour_grouping::synth::{Placement, SceneSpec, render};
 
 #[test]
 fn detect_into_a_closed_pipe_ends_quietly_with_its_preview_written() {
     let dir = common::tempdir();
-    let out = Command::new(common::binary())
-        .args([
-            "synth",
-            "--object",
-            "mug:160,120,140,3",
-            "--seed",
-            "4",
-            "--out",
-        ])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let (image, preview) = (dir.path().join("image.png"), dir.path().join("preview.png"));
+    let scene = render(&SceneSpec {
+        width: 240,
+        height: 200,
+        objects: vec![Placement {
+            shape: "mug".into(),
+            center: [120.0, 100.0],
+            height: 120.0,
+            rotation: 0.0,
+        }],
+        seed: 4,
+        ..SceneSpec::default()
+    })
+    .expect("scene");
+    let image = dir.path().join("image.png");
+    scene.image.save(&image).expect("png");
+    let preview = dir.path().join("preview.png");
     for format in ["json", "text"] {
         std::fs::remove_file(&preview).ok();
         let out = common::with_closed_stdout(&[

@@ -87,18 +87,21 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     let got = report.mean.dr_at_0_4_fppi;
+    let below = args.min_mean_dr.filter(|&floor| got < floor);
     let printed = (|| -> anyhow::Result<()> {
         out!("{}", report.table());
         outln!("wall time {wall:.1} s with {jobs} job(s)");
         if let Some(path) = &args.out {
             outln!("wrote {}", path.display());
         }
-        if let Some(floor) = args.min_mean_dr.filter(|&f| got >= f) {
+        if let Some(floor) = args.min_mean_dr
+            && below.is_none()
+        {
             outln!("mean DR@0.4 FPPI {got:.3} >= floor {floor:.3}");
         }
         Ok(())
     })();
-    if let Some(floor) = args.min_mean_dr.filter(|&f| got < f) {
+    if let Some(floor) = below {
         bail!(
             "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
              (the floor in tests/ethz_floor.json)"
