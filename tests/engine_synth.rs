@@ -262,3 +262,33 @@ fn observer_sees_every_filter_step() {
         obs.resampled
     );
 }
+
+#[test]
+fn the_stages_time_themselves_within_the_frame() {
+    let sc = scene("bottle", 320, 240, [160.0, 120.0], 140.0, |_| {});
+    let params = Params::default();
+    let m = model::build_builtin("bottle", &params.model).expect("model");
+    let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
+    let st = pipeline
+        .run(FrameInput::Image(&sc.image), &mut NoObserver)
+        .expect("run")
+        .stats;
+    let t = st.stages;
+    // Every stage ran (a bottle is found here: seeds, refinement, walks and their scoring).
+    for (name, ms) in [
+        ("seeds", t.seeds_ms),
+        ("refinement", t.refine_ms),
+        ("walks", t.walks_ms),
+        ("scoring", t.scoring_ms),
+    ] {
+        assert!(ms > 0.0, "{name} took {ms} ms: {st:?}");
+    }
+    // They lie within the frame's time after its front end.
+    assert!(
+        st.front_end_ms + t.total_ms() <= st.elapsed_ms + 1e-9,
+        "front end {} + stages {} > elapsed {}",
+        st.front_end_ms,
+        t.total_ms(),
+        st.elapsed_ms
+    );
+}

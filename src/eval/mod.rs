@@ -45,6 +45,8 @@ pub struct PairResult {
     pub ms: f64,
     /// Of which the front end: edges, segments and center points (milliseconds).
     pub front_end_ms: f64,
+    /// And the detector's stages after it.
+    pub stages: crate::grouping::StageTimes,
 }
 
 /// Builds each class's model from its hand drawing (`models/<class>.tif`, a 1-bit line
@@ -153,6 +155,7 @@ fn run_image(
                 class: m.class,
                 ms: start.elapsed().as_secs_f64() * 1e3,
                 front_end_ms: result.stats.front_end_ms,
+                stages: result.stats.stages,
                 detections: result.detections,
             })
         })

@@ -95,6 +95,9 @@ pub struct EvalReport {
     pub ms_per_pair_p95: f64,
     /// Median time of the front end (edges, segments, center points) per pair (ms).
     pub front_end_ms_median: f64,
+    /// Median per pair of each stage after the front end (milliseconds; the medians need
+    /// not add up to the total's).
+    pub stage_ms_median: crate::grouping::StageTimes,
     pub classes: Vec<ClassReport>,
     pub mean: MeanRow,
     pub detections: Vec<DetectionRecord>,
@@ -120,6 +123,15 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
     let (ms_per_pair_median, ms_per_pair_p95) = median_p95(&ms);
     let front: Vec<f64> = pairs.iter().map(|p| p.front_end_ms).collect();
     let front_end_ms_median = median_p95(&front).0;
+    let stage = |f: fn(&crate::grouping::StageTimes) -> f64| {
+        median_p95(&pairs.iter().map(|p| f(&p.stages)).collect::<Vec<_>>()).0
+    };
+    let stage_ms_median = crate::grouping::StageTimes {
+        seeds_ms: stage(|s| s.seeds_ms),
+        refine_ms: stage(|s| s.refine_ms),
+        walks_ms: stage(|s| s.walks_ms),
+        scoring_ms: stage(|s| s.scoring_ms),
+    };
     let m = |f: fn(&ClassReport) -> f64| mean(reports.iter().map(f)).unwrap_or(0.0);
     let mean_row = MeanRow {
         dr_at_0_3_fppi: m(|r| r.dr_at_0_3_fppi),
@@ -136,6 +148,7 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
         ms_per_pair_median,
         ms_per_pair_p95,
         front_end_ms_median,
+        stage_ms_median,
         classes: reports,
         mean: mean_row,
         detections: records,
@@ -289,12 +302,17 @@ impl EvalReport {
             t,
             "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
              Baselines: published, on all 255 images (this set may be a subset). \
-             Front end (edges, segments, center points): median {:.1} ms per pair.",
+             Front end (edges, segments, center points): median {:.1} ms per pair; then \
+             seeds {:.1}, refinement {:.1}, walks {:.1}, scoring {:.1} ms (medians).",
             self.images,
             self.pairs,
             self.detections.len(),
             self.images,
-            self.front_end_ms_median
+            self.front_end_ms_median,
+            self.stage_ms_median.seeds_ms,
+            self.stage_ms_median.refine_ms,
+            self.stage_ms_median.walks_ms,
+            self.stage_ms_median.scoring_ms,
         );
         t
     }

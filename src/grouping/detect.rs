@@ -278,6 +278,22 @@ fn walk(
     filter::run(fd.scene, path, start, rp, rng, want, &mut report)
 }
 
+/// What the detector did on a frame so far: filter steps and the stages' wall time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Work {
+    pub steps: usize,
+    pub times: super::StageTimes,
+}
+
+/// Milliseconds since `*mark`, which moves on to now: consecutive stages time themselves
+/// with one clock reading each.
+fn lap(mark: &mut std::time::Instant) -> f64 {
+    let now = std::time::Instant::now();
+    let ms = (now - *mark).as_secs_f64() * 1e3;
+    *mark = now;
+    ms
+}
+
 /// A scored hypothesis before non-maximum suppression.
 #[derive(Debug, Clone)]
 pub struct Hypothesis {
@@ -303,8 +319,9 @@ pub fn hypotheses(
     p: &Params,
     rng: &mut ChaCha8Rng,
     observer: &mut dyn Observer,
-    steps: &mut usize,
+    work: &mut Work,
 ) -> Vec<Hypothesis> {
+    let mut mark = std::time::Instant::now();
     let d = &p.detection;
     let check = verify::Check::of(p);
     let outline =
@@ -318,6 +335,7 @@ pub fn hypotheses(
         .map(|s| (s, v(s.verdict.placement)))
         .collect();
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
+    work.times.seeds_ms += lap(&mut mark);
     // Refine the best few placements only (the local search is costly).
     // Each from its own aspect and, when `refine_aspect` is above 1, also from that much
     // wider and narrower: a seed's aspect is the model's, and the local search seldom
@@ -355,6 +373,8 @@ pub fn hypotheses(
     let range = scale_range(model, fd.height, p);
     let main_plan = PathPlan::of(&model.paths[0]);
     let pk0 = model.paths[0].points[main_plan.k0];
+    work.times.refine_ms += lap(&mut mark);
+    let steps = &mut work.steps;
     let mut out = Vec::new();
     for (si, &i) in kept.iter().enumerate() {
         let (seed, mut verdict) = placed[i];
@@ -379,6 +399,7 @@ pub fn hypotheses(
                 walks.push((pi, w));
             }
         }
+        work.times.walks_ms += lap(&mut mark);
         if let Some((scale, theta, t)) = fit.solve(0.0) {
             let walked = v(Placement {
                 t,
@@ -439,6 +460,7 @@ pub fn hypotheses(
             overshoot,
         };
         out.push(Hypothesis { detection, verdict });
+        work.times.scoring_ms += lap(&mut mark);
     }
     out
 }

@@ -120,6 +120,34 @@ pub struct FrameStats {
     /// Of which the front end: edges, segments, center points and their indexes (milliseconds).
     #[serde(default)]
     pub front_end_ms: f64,
+    /// And where the rest goes, stage by stage (summed over the models).
+    #[serde(default)]
+    pub stages: StageTimes,
+}
+
+/// Wall time of the detector's stages after the front end, in milliseconds, summed over the
+/// models of a frame: where a frame's time goes, for choosing a preset (`config/fast.yaml`)
+/// without a profiler. What is left of `elapsed_ms` beyond the front end and these is
+/// non-maximum suppression and bookkeeping.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageTimes {
+    /// Starts (Sect. 6, the paper leaves them open): seeds from center points and from the
+    /// skeleton's Hough votes, ranked by the coarse outline's support; the kept ones verified.
+    pub seeds_ms: f64,
+    /// Local search refining the best placements (`detection.refine_*`).
+    pub refine_ms: f64,
+    /// The particle filter walking the skeleton paths (Sects. 3, 5, 6).
+    pub walks_ms: f64,
+    /// Scoring each walked hypothesis: elastic verification, symmetry, overshoot and the
+    /// grouped contour.
+    pub scoring_ms: f64,
+}
+
+impl StageTimes {
+    /// The sum of the stages.
+    pub fn total_ms(&self) -> f64 {
+        self.seeds_ms + self.refine_ms + self.walks_ms + self.scoring_ms
+    }
 }
 
 /// The result of one frame.
@@ -208,14 +236,14 @@ impl Pipeline {
         };
         let front_end_ms = start.elapsed().as_secs_f64() * 1e3;
         let mut detections = Vec::new();
-        let mut steps = 0;
+        let mut work = detect::Work::default();
         for (mi, model) in self.models.iter().enumerate() {
             let mut rng = ChaCha8Rng::seed_from_u64(p.seed.wrapping_add(mi as u64));
-            let mut hyps = detect::hypotheses(&fd, model, p, &mut rng, observer, &mut steps);
+            let mut hyps = detect::hypotheses(&fd, model, p, &mut rng, observer, &mut work);
             if p.detection.mirror {
                 let m = model.mirrored();
                 hyps.extend(detect::hypotheses(
-                    &fd, &m, p, &mut rng, observer, &mut steps,
+                    &fd, &m, p, &mut rng, observer, &mut work,
                 ));
             }
             let dets = hyps.into_iter().map(|h| h.detection).collect();
@@ -230,9 +258,10 @@ impl Pipeline {
             stats: FrameStats {
                 segments: segs.len(),
                 centers: cps.len(),
-                filter_steps: steps,
+                filter_steps: work.steps,
                 elapsed_ms: start.elapsed().as_secs_f64() * 1e3,
                 front_end_ms,
+                stages: work.times,
             },
         })
     }
