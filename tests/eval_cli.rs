@@ -44,6 +44,12 @@ fn untimed(path: &std::path::Path) -> serde_json::Value {
             "`{key}` is a number"
         );
     }
+    let stages = v.as_object_mut().unwrap().remove("stage_ms_median");
+    let stages = stages.as_ref().and_then(|s| s.as_object());
+    assert!(
+        stages.is_some_and(|s| s.len() == 4 && s.values().all(|t| t.as_f64().is_some())),
+        "`stage_ms_median` holds the four stages' times: {stages:?}"
+    );
     for class in v["classes"].as_array_mut().unwrap() {
         let class = class.as_object_mut().unwrap();
         class.remove("ms_median");
