@@ -378,7 +378,7 @@ pub struct DetectionParams {
     /// image (after non-maximum suppression); each walk is one detection.
     pub walk_top: usize,
     /// Elastic verification of the walked hypotheses: the outline is cut into this many
-    /// arcs, each shifting to where the edges back it best (`verify::elastic_fit`).
+    /// arcs, each shifting to where the edges back it best (`elastic::elastic_fit`).
     pub elastic_arcs: usize,
     /// Elastic verification: largest shift of an arc along x or y, fraction of the
     /// outline's box diagonal (0 = rigid verification only).

@@ -15,7 +15,9 @@
 
 use super::Detection;
 use super::detect::FrameData;
-use super::verify::{Bent, Outline, SegmentGrid, Verdict, bbox_of};
+use super::elastic::Bent;
+use super::support::SegmentGrid;
+use super::verify::{Outline, Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
 use crate::params::{BoxFrom, Params};

@@ -11,7 +11,9 @@
 
 use rand_chacha::ChaCha8Rng;
 
-use super::verify::{self, Outline, Placement, SegmentGrid, Verdict};
+use super::elastic;
+use super::support::SegmentGrid;
+use super::verify::{self, Outline, Placement, Verdict};
 use super::{Detection, Observer, ParticleView, StepView};
 use crate::centers::CenterPoint;
 use crate::filter::motion::{Frame, SimilarityFit};
@@ -420,16 +422,16 @@ pub fn hypotheses(
             check.sin_tol,
         );
         let fit = if d.elastic_reach > 0.0 {
-            verify::elastic_fit(
+            elastic::elastic_fit(
                 fd.grid,
                 &outline,
                 &verdict.placement,
                 &check,
                 verdict.clutter,
-                &verify::Elastic::of(d),
+                &elastic::Elastic::of(d),
             )
         } else {
-            verify::ElasticFit {
+            elastic::ElasticFit {
                 score: verdict.score,
                 shifts: Vec::new(),
             }

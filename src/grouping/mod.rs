@@ -6,7 +6,9 @@
 
 pub mod contour;
 pub mod detect;
+pub mod elastic;
 pub mod observer;
+pub mod support;
 pub mod verify;
 pub mod vote;
 
@@ -87,7 +89,7 @@ pub struct Detection {
 pub struct Evidence {
     /// Verification score of the placed outline (clutter-corrected oriented support).
     pub outline: f64,
-    /// Elastic verification score (`verify::elastic_fit`; equals `outline`'s rigid
+    /// Elastic verification score (`elastic::elastic_fit`; equals `outline`'s rigid
     /// counterpart when `detection.elastic_reach` is 0).
     pub elastic: f64,
     /// Mean oriented support of the placed outline, before the clutter correction.
@@ -220,7 +222,7 @@ impl Pipeline {
         let xyr: Vec<[f64; 3]> = cps.iter().map(|c| c.xyr()).collect();
         observer.centers(&xyr);
         let index = CenterIndex::new(&cps, width, height, p.centers.index_cell);
-        let grid = verify::SegmentGrid::new(&segs, width, height, p.centers.index_cell)
+        let grid = support::SegmentGrid::new(&segs, width, height, p.centers.index_cell)
             .with_strength_weights(p.detection.strength_gamma, p.detection.strength_reference);
         let fd = detect::FrameData {
             width,

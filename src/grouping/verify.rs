@@ -7,8 +7,8 @@
 //! not (they grow with the number of center points around), so the final score leans on how
 //! much of the whole outline is backed by segments of matching orientation.
 
+use super::support::SegmentGrid;
 use crate::model::ShapeModel;
-use crate::segments::Segment;
 
 /// A placement of the model in the image: `x = A m + t` with
 /// `A = R(θ) diag(s·a, s/a)` (similarity when the aspect `a` is 1).
@@ -169,252 +169,6 @@ impl Outline {
     }
 }
 
-/// A segment as the support queries read it, stored once per cell it passes through so
-/// that a query reads memory in sequence.
-#[derive(Debug, Clone, Copy)]
-struct Entry {
-    a: [f64; 2],
-    /// `b − a`.
-    d: [f64; 2],
-    /// `|b − a|²`.
-    l2: f64,
-    /// Unit direction.
-    u: [f64; 2],
-    /// Weight of the segment's support.
-    w: f64,
-    index: u32,
-}
-
-/// Segments bucketed by the grid cells they pass through.
-#[derive(Debug, Clone)]
-pub struct SegmentGrid<'a> {
-    pub segments: &'a [Segment],
-    /// `1 / cell`: the queries multiply by it (the same cells as a division for the default
-    /// 16 px, a power of two; otherwise a cell touching a query's square only at its edge
-    /// may be left out, which holds nothing closer than the square's half-side).
-    inv_cell: f64,
-    cols: usize,
-    rows: usize,
-    /// The entries of cell `k` (row-major) are `entries[starts[k]..starts[k + 1]]`.
-    entries: Vec<Entry>,
-    starts: Vec<u32>,
-}
-
-impl<'a> SegmentGrid<'a> {
-    /// The grid over an image of `width` x `height` with `cell`-pixel cells.
-    pub fn new(segments: &'a [Segment], width: u32, height: u32, cell: f64) -> Self {
-        let cols = ((width as f64 / cell).ceil() as usize).max(1);
-        let rows = ((height as f64 / cell).ceil() as usize).max(1);
-        let clampc = |v: f64, n: usize| ((v / cell).floor().max(0.0) as usize).min(n - 1);
-        // (cell, segment) for every cell a segment passes through.
-        let mut keyed: Vec<(u32, u32)> = Vec::new();
-        for (i, s) in segments.iter().enumerate() {
-            let (x0, x1) = (
-                clampc(s.a[0].min(s.b[0]), cols),
-                clampc(s.a[0].max(s.b[0]), cols),
-            );
-            let (y0, y1) = (
-                clampc(s.a[1].min(s.b[1]), rows),
-                clampc(s.a[1].max(s.b[1]), rows),
-            );
-            // Only the cells the segment passes through (its distance to the cell's centre
-            // within half the cell's diagonal): a long diagonal segment is not listed in the
-            // far corners of its box, which `near` would otherwise visit for nothing.
-            let reach = cell * std::f64::consts::FRAC_1_SQRT_2;
-            for cy in y0..=y1 {
-                for cx in x0..=x1 {
-                    let c = [(cx as f64 + 0.5) * cell, (cy as f64 + 0.5) * cell];
-                    if crate::centers::point_segment_distance(c, s) <= reach {
-                        keyed.push(((cy * cols + cx) as u32, i as u32));
-                    }
-                }
-            }
-        }
-        keyed.sort_unstable();
-        let nkeys = cols * rows;
-        let mut starts = vec![0u32; nkeys + 1];
-        for &(k, _) in &keyed {
-            starts[k as usize + 1] += 1;
-        }
-        for k in 0..nkeys {
-            starts[k + 1] += starts[k];
-        }
-        let entries = keyed
-            .iter()
-            .map(|&(_, i)| {
-                let s = &segments[i as usize];
-                let d = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
-                Entry {
-                    a: s.a,
-                    d,
-                    l2: d[0] * d[0] + d[1] * d[1],
-                    u: s.direction(),
-                    w: 1.0,
-                    index: i,
-                }
-            })
-            .collect();
-        SegmentGrid {
-            segments,
-            inv_cell: 1.0 / cell,
-            cols,
-            rows,
-            entries,
-            starts,
-        }
-    }
-
-    /// Weighs each segment's support by its edge strength to the power `gamma` (0: all
-    /// count alike): a strong boundary backs an outline more than faint texture does. The
-    /// strength is taken relative to the frame's strong edges: the `reference` quantile of
-    /// the segments' strengths counts as full (0: strengths as they are), so that a
-    /// low-contrast image, or a Canny edge map's gradient scale, does not lower every score
-    /// of the frame against other frames.
-    pub fn with_strength_weights(mut self, gamma: f64, reference: f64) -> Self {
-        let mut s: Vec<f64> = self.segments.iter().map(|s| s.strength).collect();
-        let full = if s.is_empty() || reference <= 0.0 {
-            1.0
-        } else {
-            let k = ((s.len() - 1) as f64 * reference.min(1.0)).round() as usize;
-            *s.select_nth_unstable_by(k, f64::total_cmp).1
-        };
-        let full = if full > 0.0 { full } else { 1.0 };
-        let weights: Vec<f64> = self
-            .segments
-            .iter()
-            .map(|s| (s.strength / full).clamp(0.0, 1.0).powf(gamma))
-            .collect();
-        for e in &mut self.entries {
-            e.w = weights[e.index as usize];
-        }
-        self
-    }
-
-    /// The cells within `radius` of `q`: columns `x0..x1`, rows `y0..y1` (half-open; empty
-    /// when `q` is that far off the grid).
-    fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
-        // `floor` by truncation: both ends are clamped at 0 first.
-        let lo = |v: f64, n: usize| {
-            let c = (v - radius) * self.inv_cell;
-            if c > 0.0 { (c as usize).min(n) } else { 0 }
-        };
-        let hi = |v: f64, n: usize| {
-            let c = (v + radius) * self.inv_cell;
-            if c >= 0.0 { (c as usize + 1).min(n) } else { 0 }
-        };
-        let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
-        let (y0, y1) = (lo(q[1], self.rows), hi(q[1], self.rows));
-        if x0 >= x1 || y0 >= y1 {
-            (0, 0, 0, 0)
-        } else {
-            (x0, x1, y0, y1)
-        }
-    }
-
-    /// The entries of the cells within `radius` of `q`, row by row (a segment may come more
-    /// than once: once per cell it passes through).
-    fn entries_near(&self, q: [f64; 2], radius: f64) -> impl Iterator<Item = &Entry> {
-        let (x0, x1, y0, y1) = self.cells_near(q, radius);
-        // The cells of one row are contiguous in `entries`.
-        (y0..y1).flat_map(move |cy| {
-            let k = cy * self.cols;
-            &self.entries[self.starts[k + x0] as usize..self.starts[k + x1] as usize]
-        })
-    }
-
-    /// Calls `f` with every segment whose box cell lies within `radius` of `q` (a segment may
-    /// come more than once).
-    pub fn near(&self, q: [f64; 2], radius: f64, mut f: impl FnMut(usize)) {
-        self.entries_near(q, radius)
-            .for_each(|e| f(e.index as usize));
-    }
-
-    /// Support of one point with unit tangent `t`: `max(0, 1 − d/τ)` over segments within
-    /// `τ` whose orientation differs by less than the angle whose sine is `sin_tol`.
-    pub fn point_support(&self, q: [f64; 2], t: [f64; 2], tau: f64, sin_tol: f64) -> f64 {
-        self.entries_near(q, tau)
-            .filter(|e| !e.turned(t, sin_tol))
-            .fold(0.0, |best: f64, e| best.max(e.support(q, tau)))
-    }
-
-    /// Calls `f` with every segment that backs a point `q` with unit tangent `t`: within
-    /// `tau` of it, orientation within the tolerance (a segment may come more than once).
-    pub fn backing(
-        &self,
-        q: [f64; 2],
-        t: [f64; 2],
-        tau: f64,
-        sin_tol: f64,
-        mut f: impl FnMut(usize),
-    ) {
-        self.entries_near(q, tau)
-            .filter(|e| !e.turned(t, sin_tol) && e.distance(q) <= tau)
-            .for_each(|e| f(e.index as usize));
-    }
-
-    /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
-    /// segments near all of them are gathered, and their orientation tested, once.
-    pub fn shifted_supports(
-        &self,
-        q: [f64; 2],
-        t: [f64; 2],
-        tau: f64,
-        sin_tol: f64,
-        offsets: &[[f64; 2]],
-        out: &mut [f64],
-    ) {
-        let reach = offsets
-            .iter()
-            .map(|o| o[0].abs().max(o[1].abs()))
-            .fold(0.0, f64::max);
-        let mut near: Vec<&Entry> = self
-            .entries_near(q, tau + reach)
-            .filter(|e| !e.turned(t, sin_tol))
-            .collect();
-        near.sort_unstable_by_key(|e| e.index);
-        near.dedup_by_key(|e| e.index);
-        for (o, slot) in offsets.iter().zip(out.iter_mut()) {
-            let x = [q[0] + o[0], q[1] + o[1]];
-            // The same maximum as a query at `x`: segments beyond `tau` add nothing.
-            *slot = near
-                .iter()
-                .fold(0.0, |best: f64, e| best.max(e.support(x, tau)));
-        }
-    }
-}
-
-impl Entry {
-    /// Whether the segment's orientation differs from the unit tangent `t` by more than the
-    /// angle whose sine is `sin_tol`.
-    #[inline]
-    fn turned(&self, t: [f64; 2], sin_tol: f64) -> bool {
-        (t[0] * self.u[1] - t[1] * self.u[0]).abs() > sin_tol
-    }
-
-    /// `(1 − d/τ) w`, `d` the distance from `q` to the segment (negative beyond `τ`).
-    #[inline]
-    fn support(&self, q: [f64; 2], tau: f64) -> f64 {
-        (1.0 - self.distance(q) / tau) * self.w
-    }
-
-    /// Distance from `q` to the segment.
-    #[inline]
-    fn distance(&self, q: [f64; 2]) -> f64 {
-        // `centers::point_segment_distance`, on the stored `b − a`.
-        let p = [q[0] - self.a[0], q[1] - self.a[1]];
-        let s = if self.l2 > 0.0 {
-            ((p[0] * self.d[0] + p[1] * self.d[1]) / self.l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let r = [
-            q[0] - (self.a[0] + s * self.d[0]),
-            q[1] - (self.a[1] + s * self.d[1]),
-        ];
-        (r[0] * r[0] + r[1] * r[1]).sqrt()
-    }
-}
-
 /// How placements are checked: tolerances and the part aggregation (from `detection.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Check {
@@ -458,19 +212,19 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 /// The index range of arc `k` of `arcs` equal arcs over `n` outline points.
-fn arc(k: usize, n: usize, arcs: usize) -> std::ops::Range<usize> {
+pub(super) fn arc(k: usize, n: usize, arcs: usize) -> std::ops::Range<usize> {
     k * n / arcs..(k + 1) * n / arcs
 }
 
 /// An outline placed in the image with its box and the distance tolerance there.
-struct Placed<'o> {
-    pts: Vec<[f64; 2]>,
-    tans: Vec<[f64; 2]>,
+pub(super) struct Placed<'o> {
+    pub(super) pts: Vec<[f64; 2]>,
+    pub(super) tans: Vec<[f64; 2]>,
     /// The outline's point weights ([`Outline::with_rarity_weights`]).
     weights: &'o [f64],
-    bbox: [f64; 4],
+    pub(super) bbox: [f64; 4],
     /// `check.tol` times the box diagonal, at least 1.5 px.
-    tau: f64,
+    pub(super) tau: f64,
 }
 
 /// The verification's distance tolerance for an outline placed with box `bbox`: `tol`
@@ -480,7 +234,7 @@ pub fn tolerance(tol: f64, bbox: &[f64; 4]) -> f64 {
 }
 
 impl<'o> Placed<'o> {
-    fn of(outline: &'o Outline, pl: &Placement, check: &Check) -> Self {
+    pub(super) fn of(outline: &'o Outline, pl: &Placement, check: &Check) -> Self {
         let (pts, tans) = outline.place(pl);
         let bbox = bbox_of(&pts);
         let tau = tolerance(check.tol, &bbox);
@@ -494,7 +248,7 @@ impl<'o> Placed<'o> {
     }
 
     /// Weight of point `i` (1 when the outline has none).
-    fn weight(&self, i: usize) -> f64 {
+    pub(super) fn weight(&self, i: usize) -> f64 {
         self.weights.get(i).copied().unwrap_or(1.0)
     }
 
@@ -611,182 +365,6 @@ pub fn verify(
         clutter: c,
         score: part_score(&sup, c, check.parts, check.power),
     }
-}
-
-/// The elastic fit of a placement: its score ([`elastic_fit`]) and each arc's best shift.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct ElasticFit {
-    pub score: f64,
-    /// Image shift of each of the equal arcs, in outline order.
-    pub shifts: Vec<[f64; 2]>,
-}
-
-/// An outline placed and bent by its elastic fit ([`ElasticFit::bend`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Bent {
-    /// The placed outline points before the fit moves them.
-    pub rigid: Vec<[f64; 2]>,
-    /// The points with each arc moved by its shift.
-    pub pts: Vec<[f64; 2]>,
-    /// Unit tangents (the placement's; a shift does not turn an arc).
-    pub tans: Vec<[f64; 2]>,
-    /// Box of `pts`.
-    pub bbox: [f64; 4],
-    /// The distance tolerance there ([`tolerance`]).
-    pub tau: f64,
-}
-
-impl ElasticFit {
-    /// `outline` placed by `pl` and bent by this fit, with the tolerance `tol` of its box.
-    pub fn bend(&self, outline: &Outline, pl: &Placement, tol: f64) -> Bent {
-        let (rigid, tans) = outline.place(pl);
-        let pts = self.deform(&rigid);
-        let bbox = bbox_of(&pts);
-        Bent {
-            tau: tolerance(tol, &bbox),
-            rigid,
-            pts,
-            tans,
-            bbox,
-        }
-    }
-
-    /// The placed outline points with each arc moved by its shift (unchanged if no shifts).
-    pub fn deform(&self, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
-        let (n, arcs) = (pts.len(), self.shifts.len());
-        let mut out = pts.to_vec();
-        for (k, sh) in self.shifts.iter().enumerate() {
-            for q in &mut out[arc(k, n, arcs)] {
-                *q = [q[0] + sh[0], q[1] + sh[1]];
-            }
-        }
-        out
-    }
-}
-
-/// How far and how freely the arcs of an elastic fit may move (from `detection.elastic_*`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Elastic {
-    /// The outline is cut into this many arcs of equal length.
-    pub arcs: usize,
-    /// Largest shift of an arc along x or y, fraction of the placed outline's box diagonal.
-    pub reach: f64,
-    /// Shifts are tried on a grid of `2 steps + 1` offsets per axis within the reach.
-    pub steps: usize,
-    /// Neighbouring arcs' shifts differ by at most this many grid steps per axis (so the
-    /// outline bends rather than tears); `2 steps` or more leaves every arc free.
-    pub link: usize,
-}
-
-impl Elastic {
-    /// The elastic fit the detection parameters ask for.
-    pub fn of(d: &crate::params::DetectionParams) -> Self {
-        Elastic {
-            arcs: d.elastic_arcs,
-            reach: d.elastic_reach,
-            steps: d.elastic_steps,
-            link: d.elastic_link,
-        }
-    }
-}
-
-/// Elastic verification (beyond the paper): the placed outline is cut into `e.arcs` arcs of
-/// equal length, and each arc may shift by up to `e.reach` (fraction of the box diagonal; a
-/// grid of offsets) to where the edges back it best, neighbouring arcs (in outline order)
-/// by at most `e.link` grid steps apart. A hand-drawn model never fits an instance exactly (a
-/// giraffe's neck, a mug's handle, a longer bottle neck); rigid verification then
-/// under-scores the true object, while clutter gains little from the freedom since it
-/// backs no chain of coherently shifted arcs well. The best chain of shifts is found exactly
-/// by dynamic programming along the arcs (Viterbi; the link from the last arc back to the
-/// first is not enforced). The score is the clutter-corrected mean of the arcs' supports
-/// (`reach` 0 is the rigid score with `parts = arcs`, power 1).
-pub fn elastic_fit(
-    grid: &SegmentGrid<'_>,
-    outline: &Outline,
-    pl: &Placement,
-    check: &Check,
-    clutter: f64,
-    e: &Elastic,
-) -> ElasticFit {
-    let placed = Placed::of(outline, pl, check);
-    let n = placed.pts.len();
-    if n == 0 {
-        return ElasticFit::default();
-    }
-    let b = placed.bbox;
-    let g = e.steps.max(1) as i32;
-    let step = e.reach * (b[2] - b[0]).hypot(b[3] - b[1]) / g as f64;
-    let side = (2 * g + 1) as usize;
-    let states: Vec<(i32, i32)> = (-g..=g)
-        .flat_map(|y| (-g..=g).map(move |x| (x, y)))
-        .collect();
-    let arcs = e.arcs.clamp(1, n);
-    let norm = (1.0 - clutter).max(1e-6);
-    // Each point's weighted support at each shift (`sup[i * states + j]`).
-    let offsets: Vec<[f64; 2]> = states
-        .iter()
-        .map(|&(ox, oy)| [ox as f64 * step, oy as f64 * step])
-        .collect();
-    let m = states.len();
-    let mut sup = vec![0.0; n * m];
-    for (i, row) in sup.chunks_mut(m).enumerate() {
-        let (q, t) = (placed.pts[i], placed.tans[i]);
-        grid.shifted_supports(q, t, placed.tau, check.sin_tol, &offsets, row);
-        let w = placed.weight(i);
-        row.iter_mut().for_each(|v| *v *= w);
-    }
-    // Each arc's clutter-corrected support at each shift, less a hair per step of shift so
-    // that ties keep the smallest.
-    let gain: Vec<Vec<f64>> = (0..arcs)
-        .map(|k| {
-            let range = arc(k, n, arcs);
-            let len = range.len().max(1) as f64;
-            states
-                .iter()
-                .enumerate()
-                .map(|(j, &(ox, oy))| {
-                    let s: f64 = range.clone().map(|i| sup[i * m + j]).sum::<f64>() / len;
-                    ((s - clutter) / norm).max(0.0) - 1e-9 * (ox.abs() + oy.abs()) as f64
-                })
-                .collect()
-        })
-        .collect();
-    // Viterbi over the chain of arcs.
-    let link = e.link as i32;
-    let mut total = gain[0].clone();
-    let mut back: Vec<Vec<usize>> = Vec::with_capacity(arcs);
-    back.push(Vec::new());
-    for row in gain.iter().skip(1) {
-        let mut next = vec![f64::NEG_INFINITY; states.len()];
-        let mut from = vec![0usize; states.len()];
-        for (j, &(x, y)) in states.iter().enumerate() {
-            for py in (y - link).max(-g)..=(y + link).min(g) {
-                for px in (x - link).max(-g)..=(x + link).min(g) {
-                    let i = (py + g) as usize * side + (px + g) as usize;
-                    if total[i] > next[j] {
-                        next[j] = total[i];
-                        from[j] = i;
-                    }
-                }
-            }
-            next[j] += row[j];
-        }
-        total = next;
-        back.push(from);
-    }
-    let mut j = (0..states.len())
-        .max_by(|&a, &b| total[a].total_cmp(&total[b]).then(b.cmp(&a)))
-        .unwrap_or(0);
-    let score = total[j].max(0.0) / arcs as f64;
-    let mut shifts = vec![[0.0, 0.0]; arcs];
-    for k in (0..arcs).rev() {
-        let (ox, oy) = states[j];
-        shifts[k] = [ox as f64 * step, oy as f64 * step];
-        if k > 0 {
-            j = back[k][j];
-        }
-    }
-    ElasticFit { score, shifts }
 }
 
 /// Samples per segment in [`overshoot`].
@@ -977,40 +555,35 @@ pub fn skeleton_support(
 /// The model's outline polygon placed in the image, as segments (edges of 3 px or more):
 /// an ideal front end's output, for tests.
 #[cfg(test)]
-pub(crate) fn placed_outline_segments(m: &ShapeModel, pl: &Placement) -> Vec<Segment> {
+pub(crate) fn placed_outline_segments(
+    m: &ShapeModel,
+    pl: &Placement,
+) -> Vec<crate::segments::Segment> {
     let o = &m.outline;
     (0..o.len())
-        .map(|i| Segment::new(pl.apply(o[i]), pl.apply(o[(i + 1) % o.len()])))
+        .map(|i| crate::segments::Segment::new(pl.apply(o[i]), pl.apply(o[(i + 1) % o.len()])))
         .filter(|s| s.length() >= 3.0)
         .collect()
 }
 
 #[cfg(test)]
+/// The built-in bottle and a placement of it in a 400x300 frame.
+pub(crate) fn placed_bottle() -> (crate::params::Params, ShapeModel, Placement) {
+    let p = crate::params::Params::default();
+    let m = crate::model::build_builtin("bottle", &p.model).unwrap();
+    let pl = Placement {
+        t: [60.0, 30.0],
+        scale: 0.7,
+        aspect: 1.0,
+        theta: 0.0,
+    };
+    (p, m, pl)
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn strengths_count_relative_to_the_frames_strong_edges() {
-        let seg = |x: f64, strength: f64| Segment {
-            strength,
-            ..Segment::new([x, 0.0], [x, 100.0])
-        };
-        // The same frame at two contrasts: relative weights agree, absolute ones do not.
-        let bright: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.8)).collect();
-        let faint: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.2)).collect();
-        let support = |segs: &[Segment], reference: f64| {
-            SegmentGrid::new(segs, 100, 100, 16.0)
-                .with_strength_weights(0.5, reference)
-                .point_support([30.0, 50.0], [0.0, 1.0], 4.0, 0.5)
-        };
-        assert!((support(&bright, 0.9) - 1.0).abs() < 1e-12);
-        assert!((support(&faint, 0.9) - 1.0).abs() < 1e-12);
-        assert!((support(&faint, 0.0) - 0.2f64.sqrt()).abs() < 1e-12);
-        // A faint segment among strong ones still counts less.
-        let mut mixed = bright.clone();
-        mixed[3].strength = 0.2;
-        assert!((support(&mixed, 0.9) - 0.5).abs() < 1e-12);
-    }
+    use crate::segments::Segment;
 
     #[test]
     fn rare_orientations_weigh_more_and_the_long_sides_alone_score_less() {
@@ -1061,50 +634,6 @@ mod tests {
             "{}",
             support(&weighted)
         );
-    }
-
-    #[test]
-    fn the_grid_lists_a_segment_only_where_it_passes_and_misses_no_support() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let pt = |rng: &mut rand_chacha::ChaCha8Rng| {
-            [rng.random_range(0.0..320.0), rng.random_range(0.0..240.0)]
-        };
-        let segs: Vec<Segment> = (0..60)
-            .map(|_| Segment::new(pt(&mut rng), pt(&mut rng)))
-            .collect();
-        let grid = SegmentGrid::new(&segs, 320, 240, 16.0);
-        // A long diagonal is not listed in the far corners of its box.
-        let diagonal = [Segment::new([0.0, 0.0], [319.0, 239.0])];
-        let g = SegmentGrid::new(&diagonal, 320, 240, 16.0);
-        let listed = g.entries.len();
-        assert!(listed < 3 * g.cols, "{listed} of {} cells", g.cols * g.rows);
-        // Every query agrees with the brute-force maximum over all segments.
-        for _ in 0..2000 {
-            let q = pt(&mut rng);
-            let a: f64 = rng.random_range(0.0..std::f64::consts::PI);
-            let t = [a.cos(), a.sin()];
-            let tau = rng.random_range(1.5..20.0);
-            let brute = segs
-                .iter()
-                .filter(|s| {
-                    let d = s.direction();
-                    (t[0] * d[1] - t[1] * d[0]).abs() <= 0.5
-                })
-                .map(|s| 1.0 - crate::centers::point_segment_distance(q, s) / tau)
-                .fold(0.0, f64::max);
-            assert_eq!(grid.point_support(q, t, tau, 0.5), brute, "at {q:?}");
-            // Shifted queries gather once and agree with one query per shift, bit for bit.
-            let offsets: Vec<[f64; 2]> = (0..9)
-                .map(|_| [rng.random_range(-12.0..12.0), rng.random_range(-12.0..12.0)])
-                .collect();
-            let mut out = vec![f64::NAN; offsets.len()];
-            grid.shifted_supports(q, t, tau, 0.5, &offsets, &mut out);
-            for (o, got) in offsets.iter().zip(&out) {
-                let x = [q[0] + o[0], q[1] + o[1]];
-                assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
-            }
-        }
     }
 
     #[test]
@@ -1212,19 +741,6 @@ mod tests {
         assert!((e - 0.5).abs() < 1e-12, "{e}");
     }
 
-    /// The built-in bottle and a placement of it in a 400x300 frame.
-    fn placed_bottle() -> (crate::params::Params, ShapeModel, Placement) {
-        let p = crate::params::Params::default();
-        let m = crate::model::build_builtin("bottle", &p.model).unwrap();
-        let pl = Placement {
-            t: [60.0, 30.0],
-            scale: 0.7,
-            aspect: 1.0,
-            theta: 0.0,
-        };
-        (p, m, pl)
-    }
-
     #[test]
     fn refinement_climbs_from_a_displaced_placement_and_keeps_a_true_one() {
         let (p, m, truth) = placed_bottle();
@@ -1302,80 +818,5 @@ mod tests {
         beside.paths.push(away);
         let half = skeleton_support(&cps, &index, &beside, &pl, sin_tol);
         assert!(half < 0.25 * on, "one path backed: {half}, both: {on}");
-    }
-
-    #[test]
-    fn an_arc_shifted_off_the_outline_is_recovered_by_the_elastic_score_only() {
-        let (p, m, pl) = placed_bottle();
-        let truth = placed_outline_segments(&m, &pl);
-        // The instance differs from the model: the right half of its outline sits 8 px
-        // further right (about 5% of the box diagonal).
-        let cx = pl.t[0] + 0.5 * pl.scale * m.width;
-        let bent: Vec<Segment> = truth
-            .iter()
-            .map(|s| {
-                if (s.a[0] + s.b[0]) / 2.0 > cx {
-                    Segment::new([s.a[0] + 8.0, s.a[1]], [s.b[0] + 8.0, s.b[1]])
-                } else {
-                    *s
-                }
-            })
-            .collect();
-        let outline = Outline::of(&m, 200);
-        let check = Check {
-            parts: 1,
-            power: 1.0,
-            ..Check::of(&p)
-        };
-        let score = |segs: &[Segment], reach: f64| {
-            let grid = SegmentGrid::new(segs, 400, 300, 16.0);
-            let rigid = verify(&grid, &outline, pl, &check, Some(0.0)).score;
-            (
-                rigid,
-                elastic_fit(
-                    &grid,
-                    &outline,
-                    &pl,
-                    &check,
-                    0.0,
-                    &Elastic {
-                        arcs: 8,
-                        reach,
-                        steps: 2,
-                        link: 4,
-                    },
-                )
-                .score,
-            )
-        };
-        let (rigid_true, elastic_true) = score(&truth, 0.06);
-        let (rigid_bent, elastic_bent) = score(&bent, 0.06);
-        assert!(rigid_true > 0.9 && elastic_true >= rigid_true - 1e-9);
-        assert!(rigid_bent < 0.8 * rigid_true, "rigid {rigid_bent}");
-        assert!(elastic_bent > 0.85, "elastic {elastic_bent}");
-        // Arcs linked with no slack move as one: the bent arc is not recovered.
-        let grid = SegmentGrid::new(&bent, 400, 300, 16.0);
-        let e = |link| Elastic {
-            arcs: 8,
-            reach: 0.06,
-            steps: 2,
-            link,
-        };
-        let stiff = elastic_fit(&grid, &outline, &pl, &check, 0.0, &e(0));
-        assert!(
-            stiff.shifts.windows(2).all(|w| w[0] == w[1]),
-            "{:?}",
-            stiff.shifts
-        );
-        assert!(
-            stiff.score < elastic_bent - 0.05,
-            "{} vs {elastic_bent}",
-            stiff.score
-        );
-        let free = elastic_fit(&grid, &outline, &pl, &check, 0.0, &e(4)).score;
-        assert!((free - elastic_bent).abs() < 1e-12);
-        // Without reach the elastic score is the rigid score over eight arcs.
-        let (rigid0, elastic0) = score(&bent, 0.0);
-        assert!((rigid0 - elastic0).abs() < 0.02, "{rigid0} vs {elastic0}");
     }
 }

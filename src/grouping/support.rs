@@ -1,0 +1,324 @@
+//! Oriented edge support (beyond the paper): the frame's segments bucketed by the grid cells
+//! they pass through, so that "how well do segments of this orientation back this point" is
+//! answered from a few cells. The verification ([`super::verify`]), its elastic fit
+//! ([`super::elastic`]) and the contour ([`super::contour`]) all ask it.
+
+use crate::segments::Segment;
+
+/// A segment as the support queries read it, stored once per cell it passes through so
+/// that a query reads memory in sequence.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    a: [f64; 2],
+    /// `b − a`.
+    d: [f64; 2],
+    /// `|b − a|²`.
+    l2: f64,
+    /// Unit direction.
+    u: [f64; 2],
+    /// Weight of the segment's support.
+    w: f64,
+    index: u32,
+}
+
+/// Segments bucketed by the grid cells they pass through.
+#[derive(Debug, Clone)]
+pub struct SegmentGrid<'a> {
+    pub segments: &'a [Segment],
+    /// `1 / cell`: the queries multiply by it (the same cells as a division for the default
+    /// 16 px, a power of two; otherwise a cell touching a query's square only at its edge
+    /// may be left out, which holds nothing closer than the square's half-side).
+    inv_cell: f64,
+    cols: usize,
+    rows: usize,
+    /// The entries of cell `k` (row-major) are `entries[starts[k]..starts[k + 1]]`.
+    entries: Vec<Entry>,
+    starts: Vec<u32>,
+}
+
+impl<'a> SegmentGrid<'a> {
+    /// The grid over an image of `width` x `height` with `cell`-pixel cells.
+    pub fn new(segments: &'a [Segment], width: u32, height: u32, cell: f64) -> Self {
+        let cols = ((width as f64 / cell).ceil() as usize).max(1);
+        let rows = ((height as f64 / cell).ceil() as usize).max(1);
+        let clampc = |v: f64, n: usize| ((v / cell).floor().max(0.0) as usize).min(n - 1);
+        // (cell, segment) for every cell a segment passes through.
+        let mut keyed: Vec<(u32, u32)> = Vec::new();
+        for (i, s) in segments.iter().enumerate() {
+            let (x0, x1) = (
+                clampc(s.a[0].min(s.b[0]), cols),
+                clampc(s.a[0].max(s.b[0]), cols),
+            );
+            let (y0, y1) = (
+                clampc(s.a[1].min(s.b[1]), rows),
+                clampc(s.a[1].max(s.b[1]), rows),
+            );
+            // Only the cells the segment passes through (its distance to the cell's centre
+            // within half the cell's diagonal): a long diagonal segment is not listed in the
+            // far corners of its box, which `near` would otherwise visit for nothing.
+            let reach = cell * std::f64::consts::FRAC_1_SQRT_2;
+            for cy in y0..=y1 {
+                for cx in x0..=x1 {
+                    let c = [(cx as f64 + 0.5) * cell, (cy as f64 + 0.5) * cell];
+                    if crate::centers::point_segment_distance(c, s) <= reach {
+                        keyed.push(((cy * cols + cx) as u32, i as u32));
+                    }
+                }
+            }
+        }
+        keyed.sort_unstable();
+        let nkeys = cols * rows;
+        let mut starts = vec![0u32; nkeys + 1];
+        for &(k, _) in &keyed {
+            starts[k as usize + 1] += 1;
+        }
+        for k in 0..nkeys {
+            starts[k + 1] += starts[k];
+        }
+        let entries = keyed
+            .iter()
+            .map(|&(_, i)| {
+                let s = &segments[i as usize];
+                let d = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+                Entry {
+                    a: s.a,
+                    d,
+                    l2: d[0] * d[0] + d[1] * d[1],
+                    u: s.direction(),
+                    w: 1.0,
+                    index: i,
+                }
+            })
+            .collect();
+        SegmentGrid {
+            segments,
+            inv_cell: 1.0 / cell,
+            cols,
+            rows,
+            entries,
+            starts,
+        }
+    }
+
+    /// Weighs each segment's support by its edge strength to the power `gamma` (0: all
+    /// count alike): a strong boundary backs an outline more than faint texture does. The
+    /// strength is taken relative to the frame's strong edges: the `reference` quantile of
+    /// the segments' strengths counts as full (0: strengths as they are), so that a
+    /// low-contrast image, or a Canny edge map's gradient scale, does not lower every score
+    /// of the frame against other frames.
+    pub fn with_strength_weights(mut self, gamma: f64, reference: f64) -> Self {
+        let mut s: Vec<f64> = self.segments.iter().map(|s| s.strength).collect();
+        let full = if s.is_empty() || reference <= 0.0 {
+            1.0
+        } else {
+            let k = ((s.len() - 1) as f64 * reference.min(1.0)).round() as usize;
+            *s.select_nth_unstable_by(k, f64::total_cmp).1
+        };
+        let full = if full > 0.0 { full } else { 1.0 };
+        let weights: Vec<f64> = self
+            .segments
+            .iter()
+            .map(|s| (s.strength / full).clamp(0.0, 1.0).powf(gamma))
+            .collect();
+        for e in &mut self.entries {
+            e.w = weights[e.index as usize];
+        }
+        self
+    }
+
+    /// The cells within `radius` of `q`: columns `x0..x1`, rows `y0..y1` (half-open; empty
+    /// when `q` is that far off the grid).
+    fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
+        // `floor` by truncation: both ends are clamped at 0 first.
+        let lo = |v: f64, n: usize| {
+            let c = (v - radius) * self.inv_cell;
+            if c > 0.0 { (c as usize).min(n) } else { 0 }
+        };
+        let hi = |v: f64, n: usize| {
+            let c = (v + radius) * self.inv_cell;
+            if c >= 0.0 { (c as usize + 1).min(n) } else { 0 }
+        };
+        let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
+        let (y0, y1) = (lo(q[1], self.rows), hi(q[1], self.rows));
+        if x0 >= x1 || y0 >= y1 {
+            (0, 0, 0, 0)
+        } else {
+            (x0, x1, y0, y1)
+        }
+    }
+
+    /// The entries of the cells within `radius` of `q`, row by row (a segment may come more
+    /// than once: once per cell it passes through).
+    fn entries_near(&self, q: [f64; 2], radius: f64) -> impl Iterator<Item = &Entry> {
+        let (x0, x1, y0, y1) = self.cells_near(q, radius);
+        // The cells of one row are contiguous in `entries`.
+        (y0..y1).flat_map(move |cy| {
+            let k = cy * self.cols;
+            &self.entries[self.starts[k + x0] as usize..self.starts[k + x1] as usize]
+        })
+    }
+
+    /// Calls `f` with every segment whose box cell lies within `radius` of `q` (a segment may
+    /// come more than once).
+    pub fn near(&self, q: [f64; 2], radius: f64, mut f: impl FnMut(usize)) {
+        self.entries_near(q, radius)
+            .for_each(|e| f(e.index as usize));
+    }
+
+    /// Support of one point with unit tangent `t`: `max(0, 1 − d/τ)` over segments within
+    /// `τ` whose orientation differs by less than the angle whose sine is `sin_tol`.
+    pub fn point_support(&self, q: [f64; 2], t: [f64; 2], tau: f64, sin_tol: f64) -> f64 {
+        self.entries_near(q, tau)
+            .filter(|e| !e.turned(t, sin_tol))
+            .fold(0.0, |best: f64, e| best.max(e.support(q, tau)))
+    }
+
+    /// Calls `f` with every segment that backs a point `q` with unit tangent `t`: within
+    /// `tau` of it, orientation within the tolerance (a segment may come more than once).
+    pub fn backing(
+        &self,
+        q: [f64; 2],
+        t: [f64; 2],
+        tau: f64,
+        sin_tol: f64,
+        mut f: impl FnMut(usize),
+    ) {
+        self.entries_near(q, tau)
+            .filter(|e| !e.turned(t, sin_tol) && e.distance(q) <= tau)
+            .for_each(|e| f(e.index as usize));
+    }
+
+    /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
+    /// segments near all of them are gathered, and their orientation tested, once.
+    pub fn shifted_supports(
+        &self,
+        q: [f64; 2],
+        t: [f64; 2],
+        tau: f64,
+        sin_tol: f64,
+        offsets: &[[f64; 2]],
+        out: &mut [f64],
+    ) {
+        let reach = offsets
+            .iter()
+            .map(|o| o[0].abs().max(o[1].abs()))
+            .fold(0.0, f64::max);
+        let mut near: Vec<&Entry> = self
+            .entries_near(q, tau + reach)
+            .filter(|e| !e.turned(t, sin_tol))
+            .collect();
+        near.sort_unstable_by_key(|e| e.index);
+        near.dedup_by_key(|e| e.index);
+        for (o, slot) in offsets.iter().zip(out.iter_mut()) {
+            let x = [q[0] + o[0], q[1] + o[1]];
+            // The same maximum as a query at `x`: segments beyond `tau` add nothing.
+            *slot = near
+                .iter()
+                .fold(0.0, |best: f64, e| best.max(e.support(x, tau)));
+        }
+    }
+}
+
+impl Entry {
+    /// Whether the segment's orientation differs from the unit tangent `t` by more than the
+    /// angle whose sine is `sin_tol`.
+    #[inline]
+    fn turned(&self, t: [f64; 2], sin_tol: f64) -> bool {
+        (t[0] * self.u[1] - t[1] * self.u[0]).abs() > sin_tol
+    }
+
+    /// `(1 − d/τ) w`, `d` the distance from `q` to the segment (negative beyond `τ`).
+    #[inline]
+    fn support(&self, q: [f64; 2], tau: f64) -> f64 {
+        (1.0 - self.distance(q) / tau) * self.w
+    }
+
+    /// Distance from `q` to the segment.
+    #[inline]
+    fn distance(&self, q: [f64; 2]) -> f64 {
+        // `centers::point_segment_distance`, on the stored `b − a`.
+        let p = [q[0] - self.a[0], q[1] - self.a[1]];
+        let s = if self.l2 > 0.0 {
+            ((p[0] * self.d[0] + p[1] * self.d[1]) / self.l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let r = [
+            q[0] - (self.a[0] + s * self.d[0]),
+            q[1] - (self.a[1] + s * self.d[1]),
+        ];
+        (r[0] * r[0] + r[1] * r[1]).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strengths_count_relative_to_the_frames_strong_edges() {
+        let seg = |x: f64, strength: f64| Segment {
+            strength,
+            ..Segment::new([x, 0.0], [x, 100.0])
+        };
+        // The same frame at two contrasts: relative weights agree, absolute ones do not.
+        let bright: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.8)).collect();
+        let faint: Vec<Segment> = (0..10).map(|i| seg(10.0 * i as f64, 0.2)).collect();
+        let support = |segs: &[Segment], reference: f64| {
+            SegmentGrid::new(segs, 100, 100, 16.0)
+                .with_strength_weights(0.5, reference)
+                .point_support([30.0, 50.0], [0.0, 1.0], 4.0, 0.5)
+        };
+        assert!((support(&bright, 0.9) - 1.0).abs() < 1e-12);
+        assert!((support(&faint, 0.9) - 1.0).abs() < 1e-12);
+        assert!((support(&faint, 0.0) - 0.2f64.sqrt()).abs() < 1e-12);
+        // A faint segment among strong ones still counts less.
+        let mut mixed = bright.clone();
+        mixed[3].strength = 0.2;
+        assert!((support(&mixed, 0.9) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_grid_lists_a_segment_only_where_it_passes_and_misses_no_support() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let pt = |rng: &mut rand_chacha::ChaCha8Rng| {
+            [rng.random_range(0.0..320.0), rng.random_range(0.0..240.0)]
+        };
+        let segs: Vec<Segment> = (0..60)
+            .map(|_| Segment::new(pt(&mut rng), pt(&mut rng)))
+            .collect();
+        let grid = SegmentGrid::new(&segs, 320, 240, 16.0);
+        // A long diagonal is not listed in the far corners of its box.
+        let diagonal = [Segment::new([0.0, 0.0], [319.0, 239.0])];
+        let g = SegmentGrid::new(&diagonal, 320, 240, 16.0);
+        let listed = g.entries.len();
+        assert!(listed < 3 * g.cols, "{listed} of {} cells", g.cols * g.rows);
+        // Every query agrees with the brute-force maximum over all segments.
+        for _ in 0..2000 {
+            let q = pt(&mut rng);
+            let a: f64 = rng.random_range(0.0..std::f64::consts::PI);
+            let t = [a.cos(), a.sin()];
+            let tau = rng.random_range(1.5..20.0);
+            let brute = segs
+                .iter()
+                .filter(|s| {
+                    let d = s.direction();
+                    (t[0] * d[1] - t[1] * d[0]).abs() <= 0.5
+                })
+                .map(|s| 1.0 - crate::centers::point_segment_distance(q, s) / tau)
+                .fold(0.0, f64::max);
+            assert_eq!(grid.point_support(q, t, tau, 0.5), brute, "at {q:?}");
+            // Shifted queries gather once and agree with one query per shift, bit for bit.
+            let offsets: Vec<[f64; 2]> = (0..9)
+                .map(|_| [rng.random_range(-12.0..12.0), rng.random_range(-12.0..12.0)])
+                .collect();
+            let mut out = vec![f64::NAN; offsets.len()];
+            grid.shifted_supports(q, t, tau, 0.5, &offsets, &mut out);
+            for (o, got) in offsets.iter().zip(&out) {
+                let x = [q[0] + o[0], q[1] + o[1]];
+                assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
+            }
+        }
+    }
+}
