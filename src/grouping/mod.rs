@@ -136,7 +136,8 @@ pub struct StageTimes {
     /// Starts (Sect. 6, the paper leaves them open): seeds from center points and from the
     /// skeleton's Hough votes, ranked by the coarse outline's support; the kept ones verified.
     pub seeds_ms: f64,
-    /// Local search refining the best placements (`detection.refine_*`).
+    /// Local search refining the best placements (`detection.refine_*`), and the choice of
+    /// the walks' starts among them (a sort and a non-maximum suppression).
     pub refine_ms: f64,
     /// The particle filter walking the skeleton paths (Sects. 3, 5, 6).
     pub walks_ms: f64,

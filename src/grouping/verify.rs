@@ -566,8 +566,8 @@ pub(crate) fn placed_outline_segments(
         .collect()
 }
 
-#[cfg(test)]
 /// The built-in bottle and a placement of it in a 400x300 frame.
+#[cfg(test)]
 pub(crate) fn placed_bottle() -> (crate::params::Params, ShapeModel, Placement) {
     let p = crate::params::Params::default();
     let m = crate::model::build_builtin("bottle", &p.model).unwrap();
