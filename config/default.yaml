@@ -100,7 +100,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   refine_top: 6             # only this many best hypotheses per model and image are refined
   refine_aspect: 1.15       # refinement also starts this much wider and narrower; best kept (1 = seed's aspect only)
   max_aspect: 1.25          # refined aspect a within [1/this, this] (x scaled by s*a, y by s/a)
-  walk_top: 10              # the particle filter walks from this many best verified placements
+  walk_top: 6               # the particle filter walks from this many best verified placements (each one detection)
   elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting to its best
   elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
   elastic_steps: 2          # elastic verification: shifts on a grid of 2 * this + 1 offsets per axis

@@ -375,7 +375,10 @@ pub struct DetectionParams {
     /// this` the smallest: the width/height ratio may change by up to this squared.
     pub max_aspect: f64,
     /// The particle filter walks from this many best verified placements per model and
-    /// image (after non-maximum suppression); each walk is one detection.
+    /// image (after non-maximum suppression); each walk is one detection. 6, as many as are
+    /// refined (`refine_top`): on the ETHZ development split, 10 walks gave the same
+    /// detection rates on seeds 1, 2 and 3 (AP 0.805 against 0.804) at 1.6 times the walks'
+    /// time.
     pub walk_top: usize,
     /// Elastic verification of the walked hypotheses: the outline is cut into this many
     /// arcs, each shifting to where the edges back it best (`elastic::elastic_fit`).
@@ -449,7 +452,7 @@ impl Default for DetectionParams {
             refine_top: 6,
             refine_aspect: 1.15,
             max_aspect: 1.25,
-            walk_top: 10,
+            walk_top: 6,
             elastic_arcs: 8,
             elastic_reach: 0.06,
             elastic_steps: 2,
@@ -772,11 +775,10 @@ mod tests {
     }
 
     #[test]
-    fn shipped_fast_preset_changes_only_the_walks_and_vote_seeds() {
+    fn shipped_fast_preset_changes_only_the_particles_and_vote_seeds() {
         let fast = Params::from_yaml(include_str!("../config/fast.yaml")).unwrap();
         let mut expected = Params::default();
         expected.filter.particles = 50;
-        expected.detection.walk_top = 6;
         expected.detection.vote_seeds = 0;
         assert_eq!(fast, expected);
     }
