@@ -294,7 +294,8 @@ pub struct DetectionParams {
     pub scale_min: f64,
     /// Largest object height searched, as a fraction of the image height.
     pub scale_max: f64,
-    /// Detections kept per image and model, best first.
+    /// Detections kept per image and model, best first (each walk is one detection, so never
+    /// more than `walk_top`, or twice that with `mirror`).
     pub max_detections: usize,
     /// Two detections of one model overlapping by more than this IoU: the weaker is dropped.
     pub nms_iou: f64,
