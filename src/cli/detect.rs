@@ -169,13 +169,7 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
                 out.elapsed_ms
             );
             let (st, front) = (&result.stats.stages, result.stats.front_end_ms);
-            outln!(
-                "time: front end {front:.1} ms, seeds {:.1}, refinement {:.1}, walks {:.1}, scoring {:.1} ms",
-                st.seeds_ms,
-                st.refine_ms,
-                st.walks_ms,
-                st.scoring_ms
-            );
+            outln!("time: front end {front:.1} ms, {st}");
             for d in &out.detections {
                 let b = d.bbox;
                 outln!(

@@ -302,17 +302,14 @@ impl EvalReport {
             t,
             "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
              Baselines: published, on all 255 images (this set may be a subset). \
-             Front end (edges, segments, center points): median {:.1} ms per pair; then \
-             seeds {:.1}, refinement {:.1}, walks {:.1}, scoring {:.1} ms (medians).",
+             Front end (edges, segments, center points): median {:.1} ms per pair; then {} \
+             (medians).",
             self.images,
             self.pairs,
             self.detections.len(),
             self.images,
             self.front_end_ms_median,
-            self.stage_ms_median.seeds_ms,
-            self.stage_ms_median.refine_ms,
-            self.stage_ms_median.walks_ms,
-            self.stage_ms_median.scoring_ms,
+            self.stage_ms_median,
         );
         t
     }

@@ -146,6 +146,18 @@ pub struct StageTimes {
     pub scoring_ms: f64,
 }
 
+/// `seeds 25.7, refinement 11.8, walks 32.0, scoring 4.4 ms`: the one wording of `detect
+/// --format text` and of `eval`'s report.
+impl std::fmt::Display for StageTimes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "seeds {:.1}, refinement {:.1}, walks {:.1}, scoring {:.1} ms",
+            self.seeds_ms, self.refine_ms, self.walks_ms, self.scoring_ms
+        )
+    }
+}
+
 impl StageTimes {
     /// The sum of the stages.
     pub fn total_ms(&self) -> f64 {
