@@ -103,8 +103,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   walk_top: 6               # the particle filter walks from this many best verified placements (each one detection)
   elastic_arcs: 8           # elastic verification: outline cut into this many arcs, each shifting to its best
   elastic_reach: 0.06       # elastic verification: largest arc shift, fraction of the box diagonal (0 = rigid)
-  elastic_steps: 2          # elastic verification: shifts on a grid of 2 * this + 1 offsets per axis
-  elastic_link: 4           # elastic verification: neighbouring arcs' shifts differ by at most this many steps (4 = free)
+  elastic_steps: 3          # elastic verification: shifts on a grid of 2 * this + 1 offsets per axis
+  elastic_link: 4           # elastic verification: neighbouring arcs' shifts differ by at most this many steps (2 * elastic_steps or more = free)
   open_end_reach: 0.15      # from a drawing's free line ends the contour follows segments on, up to this * placed height
   contour_along: 0.6        # a segment joins the contour when this share of its length lies along the placed outline (cut to it)
   bbox: outline_and_contour  # a detection's box holds: outline (the placed model outline and its open ends' segments), contour (the grouped segments alone), outline_and_contour

@@ -4,12 +4,13 @@
 #
 # Measured on the ETHZ development split (eval --jobs 1: one core, 2026-12-18/19; accuracy
 # on seeds 1 / 2 / 3):
-#   defaults:     mean DR@0.4 FPPI 0.906 / 0.903 / 0.903
-#   this preset:  mean DR@0.4 FPPI 0.891 on all three, median 39-45 ms / p95 99-126 ms per
-#                 image-model pair on the quieter VMs of 2026-12-18
+#   defaults:     mean DR@0.4 FPPI 0.910 / 0.907 / 0.907
+#   this preset:  mean DR@0.4 FPPI 0.890 / 0.899 / 0.893, median 39-45 ms / p95 99-126 ms
+#                 per image-model pair on the quieter VMs of 2026-12-18 (then with 2
+#                 elastic steps: 0.891 on all three)
 #   (the README's "Where it stands" gives the defaults' time; with 5 walks instead of 6, on
-#   an earlier build: 0.873; with 12 vote seeds and 40 particles, the defaults' 0.906 /
-#   0.903 / 0.903)
+#   an earlier build: 0.873; with 12 vote seeds and 40 particles, the defaults' 0.907 on
+#   seed 1)
 filter:
   particles: 50             # the paper's 100 halved: the walks start from verified placements
 detection:

@@ -387,10 +387,16 @@ pub struct DetectionParams {
     /// Elastic verification: largest shift of an arc along x or y, fraction of the
     /// outline's box diagonal (0 = rigid verification only).
     pub elastic_reach: f64,
-    /// Elastic verification: shifts on a grid of `2 * this + 1` offsets per axis.
+    /// Elastic verification: shifts on a grid of `2 * this + 1` offsets per axis. 3 (steps
+    /// of a third of the reach) with `elastic_link` 4: on the ETHZ development split, the
+    /// mean DR@0.4 FPPI 0.910 / 0.907 / 0.907 on seeds 1 / 2 / 3 against 0.906 / 0.903 /
+    /// 0.903 with 2 steps (arcs then free), one more mug found on each; with 3 steps and
+    /// the arcs free (`elastic_link` 6), 0.910 / 0.904.
     pub elastic_steps: usize,
     /// Elastic verification: neighbouring arcs' shifts differ by at most this many grid
-    /// steps per axis (`2 * elastic_steps` or more: every arc free).
+    /// steps per axis (`2 * elastic_steps` or more: every arc free). 4 of the 6 that 3
+    /// steps allow: an outline bends, its neighbouring arcs do not part by the full reach
+    /// both ways.
     pub elastic_link: usize,
     /// Where a line drawing stops short of closing the object (its free line ends), the
     /// grouped contour follows the image's segments on for up to this fraction of the
@@ -456,7 +462,7 @@ impl Default for DetectionParams {
             walk_top: 6,
             elastic_arcs: 8,
             elastic_reach: 0.06,
-            elastic_steps: 2,
+            elastic_steps: 3,
             elastic_link: 4,
             open_end_reach: 0.15,
             contour_along: 0.6,
