@@ -73,7 +73,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   scale_max: 1.0            # largest object height searched, fraction of image height
   max_detections: 10        # kept per image and model, best first (at most walk_top, each walk being one detection; twice that with mirror)
   nms_iou: 0.5              # weaker of two overlapping detections (IoU above this) dropped
-  nms_containment: 0.8      # ... and one lying within (or around) a better one by this share of its area
+  nms_containment: 0.9      # ... and one lying within (or around) a better one by this share of its area
   box_vote_ratio: 0.85      # a kept box is the mean of the boxes it suppressed scoring >= this share of its score (1 = off)
   box_vote_iou: 0.2         # ... of those overlapping it by at least this IoU
   min_score: 0.0            # detections below this score are not reported

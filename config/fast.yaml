@@ -4,10 +4,12 @@
 #
 # Measured on the ETHZ development split (eval --jobs 1: one core, 2026-12-18/19; accuracy
 # on seeds 1 / 2 / 3):
-#   defaults:     mean DR@0.4 FPPI 0.910 / 0.907 / 0.907
-#   this preset:  mean DR@0.4 FPPI 0.890 / 0.899 / 0.893, median 39-45 ms / p95 99-126 ms
-#                 per image-model pair on the quieter VMs of 2026-12-18 (then with 2
-#                 elastic steps: 0.891 on all three)
+#   defaults:     mean DR@0.4 FPPI 0.914 / 0.914 / 0.914 (2026-12-20, nms_containment 0.9;
+#                 0.910 / 0.907 / 0.907 with 0.8)
+#   this preset:  mean DR@0.4 FPPI 0.893 / 0.899 / 0.896 (2026-12-20; 0.890 / 0.899 / 0.893
+#                 with nms_containment 0.8), median 39-45 ms / p95 99-126 ms per
+#                 image-model pair on the quieter VMs of 2026-12-18 (then with 2 elastic
+#                 steps: 0.891 on all three)
 #   (the README's "Where it stands" gives the defaults' time; with 5 walks instead of 6, on
 #   an earlier build: 0.873; with 12 vote seeds and 40 particles, the defaults' 0.907 on
 #   seed 1)

@@ -300,7 +300,11 @@ pub struct DetectionParams {
     /// Two detections of one model overlapping by more than this IoU: the weaker is dropped.
     pub nms_iou: f64,
     /// A detection lying within a better one (or around it) by more than this share of the
-    /// smaller box's area is dropped too (1 = IoU only).
+    /// smaller box's area is dropped too (1 = IoU only). On the ETHZ development split 0.9
+    /// gave a mean DR@0.4 FPPI of 0.914 on seeds 1, 2 and 3 against 0.910 / 0.907 / 0.907
+    /// with 0.8 (AP 0.807 against 0.804; a giraffe found whose box lay mostly within a
+    /// tree's false detection; one mug fewer at 0.3 FPPI); 0.7: 0.905, 0.85: 0.910, 0.95:
+    /// 0.917 / 0.914 / 0.914 with DR@0.3 down to 0.887 on seed 3, 1 (IoU only): 0.894.
     pub nms_containment: f64,
     /// Box voting (beyond the paper): a kept detection's box is the mean of its own and of
     /// the boxes it suppressed that score at least this share of its score, weighted by how
@@ -432,7 +436,7 @@ impl Default for DetectionParams {
             scale_max: 1.0,
             max_detections: 10,
             nms_iou: 0.5,
-            nms_containment: 0.8,
+            nms_containment: 0.9,
             box_vote_ratio: 0.85,
             box_vote_iou: 0.2,
             min_score: 0.0,
