@@ -6,7 +6,8 @@
 # on seeds 1 / 2 / 3):
 #   defaults:     mean DR@0.4 FPPI 0.914 / 0.914 / 0.914 (2026-12-20, nms_containment 0.9;
 #                 0.910 / 0.907 / 0.907 with 0.8)
-#   this preset:  mean DR@0.4 FPPI 0.893 / 0.899 / 0.896 (2026-12-20; 0.890 / 0.899 / 0.893
+#   this preset:  mean DR@0.4 FPPI 0.893 / 0.899 / 0.896 (2026-12-20, the same with
+#                 overshoot_weight 0.45: DR@0.3 0.888 / 0.894 / 0.891; 0.890 / 0.899 / 0.893
 #                 with nms_containment 0.8), median 39-45 ms / p95 99-126 ms per
 #                 image-model pair on the quieter VMs of 2026-12-18 (then with 2 elastic
 #                 steps: 0.891 on all three)

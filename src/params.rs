@@ -349,7 +349,11 @@ pub struct DetectionParams {
     /// mean over its paths (0 = ignored).
     pub symmetry_weight: f64,
     /// Final score times `1 − this × overshoot`, the share of the backing segments' length
-    /// that runs on past the outline (`verify::overshoot`; 0 = off).
+    /// that runs on past the outline (`verify::overshoot`; 0 = off). On the ETHZ development
+    /// split (2026-12-20, seeds 1 / 2 / 3), 0.25 -> 0.45 raised the mean DR@0.3 FPPI from
+    /// 0.896 / 0.896 / 0.893 to 0.909 / 0.909 / 0.909 and AP from 0.807 to 0.813, the DR@0.4
+    /// unchanged at 0.914 (a bottle, a giraffe and a mug more at 0.3 FPPI); 0.35: 0.901,
+    /// 0.55: 0.902, 0.65: 0.899 and DR@0.4 0.910.
     pub overshoot_weight: f64,
     /// Final score times `(1 − clutter)^this`: the verification's clutter-normalised score
     /// `(s − c) / (1 − c)` becomes the excess of support over clutter `s − c` at 1, stays
@@ -452,7 +456,7 @@ impl Default for DetectionParams {
             strength_gamma: 0.5,
             strength_reference: 0.9,
             symmetry_weight: 0.65,
-            overshoot_weight: 0.25,
+            overshoot_weight: 0.45,
             clutter_power: 1.0,
             mirror: false,
             upright_seeds: true,
