@@ -118,4 +118,31 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
     assert_eq!(a["images"], 5);
     assert_eq!(a["pairs"], 5);
     assert_eq!(a, b, "results differ between --jobs 1 and --jobs 2");
+
+    // Each correct detection's boundary recall has its bound, the recall of all the image's
+    // segments on the same outline: at least the grouping's own (it keeps a subset of them,
+    // some cut, hence the rasterisation's margin), at most 1.
+    let scored: Vec<&serde_json::Value> = a["detections"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| !r["boundary"].is_null())
+        .collect();
+    assert!(!scored.is_empty(), "no correct detection with an outline");
+    for r in &scored {
+        let recall = r["boundary"]["recall"].as_f64().unwrap();
+        let bound = r["front_end_recall"]
+            .as_f64()
+            .expect("a bound for each scored detection");
+        assert!(
+            bound <= 1.0 && bound + 0.05 >= recall,
+            "bound {bound} against recall {recall}: {r}"
+        );
+    }
+    let bound = a["classes"][0]["front_end_recall"].as_f64().unwrap();
+    assert!(bound > 0.0 && a["mean"]["front_end_recall"].as_f64() == Some(bound));
+    assert!(
+        table.contains("Boundary recall bound") && table.contains(&format!("swans {bound:.3}")),
+        "{table}"
+    );
 }

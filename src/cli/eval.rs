@@ -79,7 +79,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let report = eval::report::evaluate(&dataset, &pairs, &classes)?;
+    let report = eval::report::evaluate(&dataset, &pairs, &classes, &params)?;
     // The results file first, then the printout, then the floor's verdict: a reader of
     // stdout that stops early (`| head`) loses neither the file nor a failed floor.
     if let Some(path) = &args.out {

@@ -1,6 +1,10 @@
 //! Scoring the runs of [`super::run_all`]: per-class detection metrics (PASCAL matching over
 //! the whole set), boundary precision/recall of the correct detections, timing, the JSON
 //! results and the table printed by `contour_grouping eval`.
+//!
+//! Beside the boundary recall of each correct detection, its bound: the recall that all of
+//! the image's segments (Sect. 1, the front end alone) reach on the same outline, so that
+//! what the grouping leaves out is told apart from what the edges and segments never had.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -14,6 +18,7 @@ use super::metrics::{
     boundary_tolerance, iou, match_detections, median_p95, rasterise,
 };
 use crate::error::Result;
+use crate::params::Params;
 
 /// Published detection rates at 0.3 / 0.4 FPPI with the hand-drawn models, read from the
 /// dataset's `plots/hand-drawings` (Ferrari, Jurie, Schmid, IJCV 2009, fig. 17; all 255
@@ -43,6 +48,9 @@ pub struct DetectionRecord {
     pub matched_iou20: Option<usize>,
     /// Boundary precision/recall, for correct (IoU 0.5) detections with an outline.
     pub boundary: Option<BoundaryScore>,
+    /// The boundary recall all of the image's segments reach on the same outline: the bound
+    /// of `boundary.recall` that the front end sets (the grouping keeps a subset of them).
+    pub front_end_recall: Option<f64>,
     /// The grouped segments `[x1, y1, x2, y2]`, in contour order.
     pub segments: Vec<[f64; 4]>,
     /// The terms of the score.
@@ -68,6 +76,8 @@ pub struct ClassReport {
     pub boundary_precision: Option<f64>,
     pub boundary_recall: Option<f64>,
     pub boundary_scored: usize,
+    /// Mean over the same detections of their front end's recall bound.
+    pub front_end_recall: Option<f64>,
     /// Pipeline time per image-model pair (ms).
     pub ms_median: f64,
     pub ms_p95: f64,
@@ -82,6 +92,7 @@ pub struct MeanRow {
     pub ap: f64,
     pub boundary_precision: Option<f64>,
     pub boundary_recall: Option<f64>,
+    pub front_end_recall: Option<f64>,
 }
 
 /// The whole evaluation, as written to `--out`.
@@ -108,14 +119,24 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-/// Scores `pairs` (from [`super::run_all`]) for `classes`. Outlines are read only for images
-/// with a correct detection.
-pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> Result<EvalReport> {
-    let mut outlines: BTreeMap<usize, MatchedOutlines> = BTreeMap::new();
+/// Scores `pairs` (from [`super::run_all`]) for `classes`. Outlines are read, and the front
+/// end (with `params`, those of the run) is run again for its segments, only for images with
+/// a correct detection.
+pub fn evaluate(
+    dataset: &Dataset,
+    pairs: &[PairResult],
+    classes: &[Class],
+    params: &Params,
+) -> Result<EvalReport> {
+    let mut cache = ImageCache {
+        params,
+        outlines: BTreeMap::new(),
+        segments: BTreeMap::new(),
+    };
     let mut reports = Vec::new();
     let mut records = Vec::new();
     for &class in classes {
-        let (report, class_records) = evaluate_class(dataset, pairs, class, &mut outlines)?;
+        let (report, class_records) = evaluate_class(dataset, pairs, class, &mut cache)?;
         reports.push(report);
         records.extend(class_records);
     }
@@ -140,6 +161,7 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
         ap: m(|r| r.ap),
         boundary_precision: mean(reports.iter().filter_map(|r| r.boundary_precision)),
         boundary_recall: mean(reports.iter().filter_map(|r| r.boundary_recall)),
+        front_end_recall: mean(reports.iter().filter_map(|r| r.front_end_recall)),
     };
     Ok(EvalReport {
         dataset: dataset.root.display().to_string(),
@@ -155,11 +177,42 @@ pub fn evaluate(dataset: &Dataset, pairs: &[PairResult], classes: &[Class]) -> R
     })
 }
 
+/// What the boundary measure reads of an image, read once: its outlines, and the rasterised
+/// segments of the front end.
+struct ImageCache<'p> {
+    params: &'p Params,
+    outlines: BTreeMap<usize, MatchedOutlines>,
+    segments: BTreeMap<usize, Vec<[i64; 2]>>,
+}
+
+impl ImageCache<'_> {
+    fn outlines(&mut self, dataset: &Dataset, image: usize) -> &MatchedOutlines {
+        self.outlines.entry(image).or_insert_with(|| {
+            let read = dataset.images[image].load_outlines();
+            for why in &read.unreadable {
+                tracing::warn!("{why}: left out of the boundary measure");
+            }
+            read
+        })
+    }
+
+    /// The pixels of all the segments the front end finds in the image's edge map.
+    fn segments(&mut self, dataset: &Dataset, image: usize) -> Result<&[[i64; 2]]> {
+        if !self.segments.contains_key(&image) {
+            let map = dataset.images[image].load_edges()?;
+            let edges = crate::edges::from_edge_map(&map, &self.params.edges)?;
+            let segs = crate::segments::fit(&edges, &self.params.segments);
+            self.segments.insert(image, rasterise(&segs));
+        }
+        Ok(&self.segments[&image])
+    }
+}
+
 fn evaluate_class(
     dataset: &Dataset,
     pairs: &[PairResult],
     class: Class,
-    outlines: &mut BTreeMap<usize, MatchedOutlines>,
+    cache: &mut ImageCache<'_>,
 ) -> Result<(ClassReport, Vec<DetectionRecord>)> {
     let images = dataset.images.len();
     let truth: Vec<Vec<Box4>> = dataset
@@ -191,26 +244,25 @@ fn evaluate_class(
     let mut records = Vec::with_capacity(found.len());
     for (k, (image, d)) in found.iter().enumerate() {
         let gt = &truth[*image];
-        let boundary = match strict.matched[k] {
-            Some(g) => {
-                if !outlines.contains_key(image) {
-                    let read = dataset.images[*image].load_outlines();
-                    for why in &read.unreadable {
-                        tracing::warn!("{why}: left out of the boundary measure");
-                    }
-                    outlines.insert(*image, read);
-                }
-                outlines[image].per_box[g].as_ref().map(|o| {
-                    let outline: Vec<[i64; 2]> = o
-                        .pixels
-                        .iter()
-                        .map(|p| [p[0] as i64, p[1] as i64])
-                        .collect();
-                    let contour = rasterise(&d.segments);
-                    boundary_score(&contour, &outline, boundary_tolerance(&gt[g]))
-                })
-            }
+        let outline: Option<(Vec<[i64; 2]>, f64)> = match strict.matched[k] {
+            Some(g) => cache.outlines(dataset, *image).per_box[g]
+                .as_ref()
+                .map(|o| {
+                    let pixels = o.pixels.iter().map(|p| [p[0] as i64, p[1] as i64]);
+                    (pixels.collect(), boundary_tolerance(&gt[g]))
+                }),
             None => None,
+        };
+        let (boundary, front_end_recall) = match outline {
+            Some((outline, tol)) => {
+                let contour = rasterise(&d.segments);
+                let all = cache.segments(dataset, *image)?;
+                (
+                    Some(boundary_score(&contour, &outline, tol)),
+                    Some(boundary_score(all, &outline, tol).recall),
+                )
+            }
+            None => (None, None),
         };
         records.push(DetectionRecord {
             image: dataset.images[*image].id(),
@@ -221,6 +273,7 @@ fn evaluate_class(
             matched_iou50: strict.matched[k],
             matched_iou20: loose.matched[k],
             boundary,
+            front_end_recall,
             segments: d.segments.iter().map(|s| s.to_array()).collect(),
             evidence: d.evidence,
         });
@@ -240,6 +293,7 @@ fn evaluate_class(
         boundary_precision: mean(scores.iter().map(|s| s.precision)),
         boundary_recall: mean(scores.iter().map(|s| s.recall)),
         boundary_scored: scores.len(),
+        front_end_recall: mean(records.iter().filter_map(|r| r.front_end_recall)),
         ms_median,
         ms_p95,
     };
@@ -303,13 +357,20 @@ impl EvalReport {
             "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
              Baselines: published, on all 255 images (this set may be a subset). \
              Front end (edges, segments, center points): median {:.1} ms per pair; then {} \
-             (medians).",
+             (medians). Boundary recall bound, all of the image's segments on the outlines of \
+             the correct detections: {}.",
             self.images,
             self.pairs,
             self.detections.len(),
             self.images,
             self.front_end_ms_median,
             self.stage_ms_median,
+            self.classes
+                .iter()
+                .map(|r| format!("{} {}", r.class.name(), opt(r.front_end_recall)))
+                .chain([format!("mean {}", opt(self.mean.front_end_recall))])
+                .collect::<Vec<_>>()
+                .join(", "),
         );
         t
     }
