@@ -137,6 +137,9 @@ pub fn evaluate(
     let mut records = Vec::new();
     for &class in classes {
         let (report, class_records) = evaluate_class(dataset, pairs, class, &mut cache)?;
+        // A class's correct detections lie in its own images only: their segments are not
+        // asked again (and a whole set's would take tens of megabytes).
+        cache.segments.clear();
         reports.push(report);
         records.extend(class_records);
     }
