@@ -203,8 +203,8 @@ impl ImageCache<'_> {
     fn segments(&mut self, dataset: &Dataset, image: usize) -> Result<&[[i64; 2]]> {
         if !self.segments.contains_key(&image) {
             let map = dataset.images[image].load_edges()?;
-            let edges = crate::edges::from_edge_map(&map, &self.params.edges)?;
-            let segs = crate::segments::fit(&edges, &self.params.segments);
+            let input = crate::grouping::FrameInput::EdgeMap(&map);
+            let (_, segs) = crate::grouping::front_end(input, self.params)?;
             self.segments.insert(image, rasterise(&segs));
         }
         Ok(&self.segments[&image])

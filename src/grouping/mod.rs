@@ -175,6 +175,23 @@ pub struct FrameResult {
     pub stats: FrameStats,
 }
 
+/// The front end (Sect. 1): the frame's edge map (Canny on an image, or a given edge map
+/// thresholded and thinned) and the line segments fitted to it. [`Pipeline::run`] starts
+/// with it; `eval`'s boundary-recall bound asks it for the same segments.
+pub fn front_end(
+    input: FrameInput<'_>,
+    p: &Params,
+) -> Result<(crate::edges::EdgeMap, Vec<Segment>)> {
+    let edges = match input {
+        FrameInput::Image(i) => crate::edges::from_image(i, &p.edges)?,
+        FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. } => {
+            crate::edges::from_edge_map(e, &p.edges)?
+        }
+    };
+    let segs = segments::fit(&edges, &p.segments);
+    Ok((edges, segs))
+}
+
 /// The contour-grouping pipeline for a set of models.
 #[derive(Debug, Clone)]
 pub struct Pipeline {
@@ -222,14 +239,8 @@ impl Pipeline {
         };
         observer.frame(width, height, image);
         let range = self.radius_range(width, height)?;
-        let edges = match input {
-            FrameInput::Image(i) => crate::edges::from_image(i, &p.edges)?,
-            FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. } => {
-                crate::edges::from_edge_map(e, &p.edges)?
-            }
-        };
+        let (edges, segs) = front_end(input, p)?;
         observer.edges(&edges.binary);
-        let segs = segments::fit(&edges, &p.segments);
         observer.segments(&segs);
         let cps = centers::generate(&segs, &p.centers, range);
         let xyr: Vec<[f64; 3]> = cps.iter().map(|c| c.xyr()).collect();
