@@ -126,4 +126,24 @@ fn segments_cli_writes_json_and_preview() {
         .output()
         .unwrap();
     assert!(!out.status.success());
+    // An edge map of another size than the image: an error naming both files and sizes,
+    // and no output written.
+    let small = dir.path().join("small_edges.png");
+    image::GrayImage::new(40, 30).save(&small).unwrap();
+    let json2 = dir.path().join("segs2.json");
+    let out = Command::new(common::binary())
+        .args(["segments", "--edges"])
+        .arg(&small)
+        .arg("--image")
+        .arg(&img)
+        .arg("-o")
+        .arg(&json2)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    for part in ["small_edges.png", "rect16.png", "40x30", "80x60"] {
+        assert!(err.contains(part), "{part} not in: {err}");
+    }
+    assert!(!json2.exists());
 }

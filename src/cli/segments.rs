@@ -3,8 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use contour_grouping::edges::{self, EdgeMap};
-use contour_grouping::segments::{self, Segment};
+use contour_grouping::edges;
+use contour_grouping::grouping::{self, FrameInput};
+use contour_grouping::segments::Segment;
 use image::{GrayImage, Rgb, RgbImage};
 use serde::Serialize;
 
@@ -43,28 +44,31 @@ struct Output<'a> {
 pub fn run(args: SegmentsArgs) -> anyhow::Result<()> {
     let params = args.config.load()?;
     let photo = args.image.as_deref().map(edges::load_gray).transpose()?;
-    let (source, map): (&Path, EdgeMap) = match (&args.edges, &photo) {
-        (Some(path), _) => {
-            let raw = edges::load_gray(path)?;
-            if let Some(img) = &photo
-                && img.dimensions() != raw.dimensions()
-            {
-                bail!(
-                    "--image is {:?} but --edges {} is {:?}",
-                    img.dimensions(),
-                    path.display(),
-                    raw.dimensions()
-                );
-            }
-            (path, edges::from_edge_map(&raw, &params.edges)?)
-        }
-        (None, Some(img)) => {
-            let path = args.image.as_deref().expect("image given");
-            (path, edges::from_image(img, &params.edges)?)
-        }
+    let raw = args.edges.as_deref().map(edges::load_gray).transpose()?;
+    // The same front end as `detect`, the node and the replay run.
+    let (source, input): (&Path, FrameInput<'_>) = match (&raw, &photo) {
+        (Some(e), Some(i)) => (
+            args.edges.as_deref().expect("edges given"),
+            FrameInput::ImageAndEdges { image: i, edges: e },
+        ),
+        (Some(e), None) => (
+            args.edges.as_deref().expect("edges given"),
+            FrameInput::EdgeMap(e),
+        ),
+        (None, Some(i)) => (
+            args.image.as_deref().expect("image given"),
+            FrameInput::Image(i),
+        ),
         (None, None) => bail!("give --edges or --image"),
     };
-    let segs = segments::fit(&map, &params.segments);
+    input.dimensions().with_context(|| {
+        format!(
+            "--edges {} does not fit --image {}",
+            source.display(),
+            args.image.as_deref().unwrap_or(source).display()
+        )
+    })?;
+    let (map, segs) = grouping::front_end(input, &params)?;
     let out = Output {
         source: source.display().to_string(),
         width: map.width(),
