@@ -46,29 +46,25 @@ pub fn run(args: SegmentsArgs) -> anyhow::Result<()> {
     let photo = args.image.as_deref().map(edges::load_gray).transpose()?;
     let raw = args.edges.as_deref().map(edges::load_gray).transpose()?;
     // The same front end as `detect`, the node and the replay run.
-    let (source, input): (&Path, FrameInput<'_>) = match (&raw, &photo) {
-        (Some(e), Some(i)) => (
-            args.edges.as_deref().expect("edges given"),
-            FrameInput::ImageAndEdges { image: i, edges: e },
-        ),
-        (Some(e), None) => (
-            args.edges.as_deref().expect("edges given"),
-            FrameInput::EdgeMap(e),
-        ),
-        (None, Some(i)) => (
-            args.image.as_deref().expect("image given"),
-            FrameInput::Image(i),
-        ),
+    let input = match (&raw, &photo) {
+        (Some(e), Some(i)) => FrameInput::ImageAndEdges { image: i, edges: e },
+        (Some(e), None) => FrameInput::EdgeMap(e),
+        (None, Some(i)) => FrameInput::Image(i),
         (None, None) => bail!("give --edges or --image"),
     };
-    input.dimensions().with_context(|| {
-        format!(
-            "--edges {} does not fit --image {}",
+    let source: &Path = args
+        .edges
+        .as_deref()
+        .or(args.image.as_deref())
+        .expect("an input");
+    let (map, segs) = grouping::front_end(input, &params).with_context(|| match &args.image {
+        Some(img) if raw.is_some() => format!(
+            "--edges {} with --image {}",
             source.display(),
-            args.image.as_deref().unwrap_or(source).display()
-        )
+            img.display()
+        ),
+        _ => source.display().to_string(),
     })?;
-    let (map, segs) = grouping::front_end(input, &params)?;
     let out = Output {
         source: source.display().to_string(),
         width: map.width(),

@@ -177,11 +177,13 @@ pub struct FrameResult {
 
 /// The front end (Sect. 1): the frame's edge map (Canny on an image, or a given edge map
 /// thresholded and thinned) and the line segments fitted to it. [`Pipeline::run`] starts
-/// with it; `eval`'s boundary-recall bound asks it for the same segments.
+/// with it; `eval`'s boundary-recall bound and the `segments` command ask it for the same
+/// segments. An image and edge map of different sizes are an error ([`FrameInput::dimensions`]).
 pub fn front_end(
     input: FrameInput<'_>,
     p: &Params,
 ) -> Result<(crate::edges::EdgeMap, Vec<Segment>)> {
+    input.dimensions()?;
     let edges = match input {
         FrameInput::Image(i) => crate::edges::from_image(i, &p.edges)?,
         FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. } => {
