@@ -70,10 +70,48 @@ fn norm(a: [f64; 2]) -> f64 {
     (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
-/// Equidistant samples of a segment with step close to `eps`, both endpoints included.
-fn samples(s: &Segment, eps: f64) -> (usize, f64) {
-    let n = ((s.length() / eps).round() as usize).max(1);
-    (n, s.length() / n as f64)
+/// Equidistant samples of a segment of length `len` with step close to `eps`, both
+/// endpoints included.
+fn samples(len: f64, eps: f64) -> (usize, f64) {
+    let n = ((len / eps).round() as usize).max(1);
+    (n, len / n as f64)
+}
+
+/// A segment's length and unit direction, as [`Segment::length`] and [`Segment::direction`]
+/// give them: computed once per segment, not once per pair.
+#[derive(Debug, Clone, Copy)]
+struct Extent {
+    len: f64,
+    dir: [f64; 2],
+}
+
+impl Extent {
+    fn of(s: &Segment) -> Self {
+        Extent {
+            len: s.length(),
+            dir: s.direction(),
+        }
+    }
+}
+
+/// `floor(v)` by truncation (exact for `|v| < 2^63`, `NaN` kept): the baseline x86-64
+/// target has no rounding instruction, and `f64::floor` is a library call there.
+#[inline]
+pub(crate) fn floor(v: f64) -> f64 {
+    let t = v as i64 as f64;
+    if v.is_nan() || v.abs() >= 9.2e18 {
+        v.floor()
+    } else if t > v {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// `ceil(v)`, as [`floor`].
+#[inline]
+pub(crate) fn ceil(v: f64) -> f64 {
+    -floor(-v)
 }
 
 /// Distance between two segments (smallest distance of any endpoint to the other segment, or
@@ -164,6 +202,7 @@ pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> V
             ]
         })
         .collect();
+    let extents: Vec<Extent> = segments.iter().map(Extent::of).collect();
     let reach = 2.0 * range.max;
     for i in 0..segments.len() {
         for j in i + 1..segments.len() {
@@ -183,7 +222,7 @@ pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> V
             // can hold (about gap / 2), and T_e with it, so a large object does not yield
             // quadratically more center points than a small one.
             let step = p.epsilon.max(p.epsilon_rel * gap / 2.0);
-            pair_centers(segments, i, j, p, step, range, &mut out);
+            pair_centers(segments, &extents, i, j, p, step, range, &mut out);
         }
     }
     out
@@ -191,8 +230,10 @@ pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> V
 
 /// The center points of one pair `(S_i, S_j)` sampled every `step` pixels (T_e scaled by
 /// `step / epsilon`), appended to `out`.
-pub fn pair_centers(
+#[allow(clippy::too_many_arguments)]
+fn pair_centers(
     segments: &[Segment],
+    extents: &[Extent],
     i: usize,
     j: usize,
     p: &CenterParams,
@@ -202,13 +243,14 @@ pub fn pair_centers(
 ) {
     let t_e = p.t_e * step / p.epsilon;
     let (s1, s2) = (&segments[i], &segments[j]);
-    if s1.length() <= 0.0 || s2.length() <= 0.0 {
+    let (e1, e2) = (extents[i], extents[j]);
+    if e1.len <= 0.0 || e2.len <= 0.0 {
         return;
     }
-    let (d1, d2) = (s1.direction(), s2.direction());
+    let (d1, d2) = (e1.dir, e2.dir);
     let cos_max = (p.max_wedge_deg.to_radians() / 2.0).cos();
-    let (n1, h1) = samples(s1, step);
-    let (n2, h2) = samples(s2, step);
+    let (n1, h1) = samples(e1.len, step);
+    let (n2, h2) = samples(e2.len, step);
     let sin = cross(d1, d2);
     let parallel = sin.abs() <= p.parallel_sin;
     // Parametrise S2 by tau: its signed coordinate along d2 from Q (if parallel: along d1).
@@ -219,7 +261,7 @@ pub fn pair_centers(
         let q = [s1.a[0] + a * d1[0], s1.a[1] + a * d1[1]];
         (q, dot(sub(s2.a, q), d2))
     };
-    let dir2 = s2.direction();
+    let dir2 = d2;
     // Sample k of S2 sits at tau_a2 + k * step2 (step2 < 0 if S2 runs against d1).
     let step2 = if parallel { h2 * dot(dir2, d1) } else { h2 };
     let band = 2.0 * t_e;
@@ -240,10 +282,7 @@ pub fn pair_centers(
                 continue;
             }
             let (ka, kb) = ((lo - tau_a2) / step2, (hi - tau_a2) / step2);
-            let (ka, kb) = (
-                ka.min(kb).ceil().max(0.0),
-                ka.max(kb).floor().min(n2 as f64),
-            );
+            let (ka, kb) = (ceil(ka.min(kb)).max(0.0), floor(ka.max(kb)).min(n2 as f64));
             if ka > kb {
                 continue;
             }
@@ -313,8 +352,8 @@ impl CenterIndex {
         let rmax = centers.iter().map(|c| c.r).fold(1.0, f64::max);
         let bins = rbin(rmax, usize::MAX) + 1;
         let key = |c: &CenterPoint| {
-            let cx = ((c.pos[0] / cell).floor().max(0.0) as usize).min(cols - 1);
-            let cy = ((c.pos[1] / cell).floor().max(0.0) as usize).min(rows - 1);
+            let cx = (floor(c.pos[0] / cell).max(0.0) as usize).min(cols - 1);
+            let cy = (floor(c.pos[1] / cell).max(0.0) as usize).min(rows - 1);
             (rbin(c.r, bins) * rows + cy) * cols + cx
         };
         let mut counts = vec![0u32; bins * cols * rows + 1];
@@ -480,6 +519,37 @@ mod tests {
                 "{c:?}"
             );
         }
+    }
+
+    #[test]
+    fn floor_and_ceil_by_truncation_agree_with_the_library_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            2.999999999,
+            -2.999999999,
+            1e17 + 1.0,
+            -4.5e15,
+            1e19,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ];
+        values.extend((0..10_000).map(|_| rng.random_range(-1e4..1e4)));
+        values.extend((0..1_000).map(|_| rng.random_range(-30i32..30) as f64));
+        for v in values {
+            // Bits, except the sign of a zero result (no caller tells -0 from 0).
+            assert_eq!(floor(v), v.floor(), "floor({v})");
+            assert_eq!(ceil(v), v.ceil(), "ceil({v})");
+        }
+        assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
     }
 
     #[test]

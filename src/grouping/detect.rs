@@ -179,17 +179,20 @@ fn seeds(fd: &FrameData<'_>, model: &ShapeModel, outline: &Outline, p: &Params) 
         let verdict = verify::quick(fd.grid, outline, pl, &check);
         out.push(Seed { start, verdict });
     }
-    out.sort_by(|a, b| {
-        b.verdict
-            .score
-            .total_cmp(&a.verdict.score)
-            .then(a.start.center.cmp(&b.start.center))
-    });
+    // Best first, ties by center, then as made (a stable sort's order, by an unstable sort
+    // of small keys: thousands of seeds a frame, most never looked at again).
+    let mut order: Vec<(f64, Option<u32>, u32)> = out
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.verdict.score, s.start.center, i as u32))
+        .collect();
+    order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
     let mut kept: Vec<Seed> = Vec::new();
-    for s in out {
+    for &(_, _, i) in &order {
         if kept.len() >= p.detection.starts {
             break;
         }
+        let s = out[i as usize];
         let close = kept.iter().any(|k| {
             let (a, b) = (k.start.pose, s.start.pose);
             (0.7..1.43).contains(&(a[2] / b[2]))

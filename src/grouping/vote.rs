@@ -14,7 +14,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::verify::Placement;
-use crate::centers::CenterPoint;
+use crate::centers::{CenterPoint, floor};
 use crate::model::ShapeModel;
 use crate::params::Params;
 
@@ -125,15 +125,11 @@ pub fn placements(
             let o = rd.offset;
             rotations(c.axis, rd.u, cos_max, |sn, cs| {
                 let ls = ln_r - rd.ln_r;
-                let sb = ((ls - l0) / lstep).floor() as i64;
+                let sb = floor((ls - l0) / lstep) as i64;
                 let inv_cell = inv_cell_of(sb);
                 let x = c.pos[0] + s * (cs * o[0] - sn * o[1]);
                 let y = c.pos[1] + s * (sn * o[0] + cs * o[1]);
-                let key = (
-                    sb,
-                    (x * inv_cell).floor() as i64,
-                    (y * inv_cell).floor() as i64,
-                );
+                let key = (sb, floor(x * inv_cell) as i64, floor(y * inv_cell) as i64);
                 let b = bins.entry(key).or_default();
                 b.w += 1.0;
                 b.x += x;
