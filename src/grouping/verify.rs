@@ -160,7 +160,8 @@ impl Outline {
                 .iter()
                 .map(|&t| {
                     let v = pl.apply_vec(t);
-                    let l = v[0].hypot(v[1]).max(1e-12);
+                    // Plain sqrt: `hypot`'s overflow care costs several times more here.
+                    let l = (v[0] * v[0] + v[1] * v[1]).sqrt().max(1e-12);
                     [v[0] / l, v[1] / l]
                 })
                 .collect()
