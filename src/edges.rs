@@ -275,28 +275,57 @@ fn zhang_suen_thin(img: &mut GrayImage) {
     }
 }
 
-/// The Zhang-Suen deletion test of pixel `i` in sub-iteration `step` (0 or 1).
+/// The Zhang-Suen deletion test of pixel `i` in sub-iteration `step` (0 or 1): a lookup of
+/// its 8-neighbourhood in [`ZS_REMOVABLE`].
 fn zhang_suen_removable(px: &[u8], i: usize, pw: usize, step: usize) -> bool {
-    // P2..P9 clockwise from north.
-    let n = [
-        px[i - pw],
-        px[i - pw + 1],
-        px[i + 1],
-        px[i + pw + 1],
-        px[i + pw],
-        px[i + pw - 1],
-        px[i - 1],
-        px[i - pw - 1],
-    ];
-    let b: u8 = n.iter().sum();
-    if !(2..=6).contains(&b) {
+    // P2..P9 clockwise from north, P2 in bit 0.
+    let code = px[i - pw]
+        | px[i - pw + 1] << 1
+        | px[i + 1] << 2
+        | px[i + pw + 1] << 3
+        | px[i + pw] << 4
+        | px[i + pw - 1] << 5
+        | px[i - 1] << 6
+        | px[i - pw - 1] << 7;
+    ZS_REMOVABLE[step][code as usize]
+}
+
+/// [`zhang_suen_rule`] for every 8-neighbourhood and both sub-iterations, made at compile
+/// time.
+const ZS_REMOVABLE: [[bool; 256]; 2] = {
+    let mut t = [[false; 256]; 2];
+    let mut code = 0;
+    while code < 256 {
+        t[0][code] = zhang_suen_rule(code as u8, 0);
+        t[1][code] = zhang_suen_rule(code as u8, 1);
+        code += 1;
+    }
+    t
+};
+
+/// The Zhang-Suen deletion rule for neighbours P2..P9 (clockwise from north, P2 in bit 0):
+/// 2 to 6 foreground neighbours, exactly one 0 -> 1 transition around them, and for step 0
+/// P2·P4·P6 = 0 and P4·P6·P8 = 0 (step 1: P2·P4·P8 = 0 and P2·P6·P8 = 0).
+const fn zhang_suen_rule(code: u8, step: usize) -> bool {
+    const fn bit(code: u8, k: u32) -> u8 {
+        (code >> (k % 8)) & 1
+    }
+    let b = code.count_ones();
+    if b < 2 || b > 6 {
         return false;
     }
-    let a = (0..8).filter(|&k| n[k] == 0 && n[(k + 1) % 8] == 1).count();
+    let mut a = 0;
+    let mut k = 0;
+    while k < 8 {
+        if bit(code, k) == 0 && bit(code, k + 1) == 1 {
+            a += 1;
+        }
+        k += 1;
+    }
     if a != 1 {
         return false;
     }
-    let (p2, p4, p6, p8) = (n[0], n[2], n[4], n[6]);
+    let (p2, p4, p6, p8) = (bit(code, 0), bit(code, 2), bit(code, 4), bit(code, 6));
     if step == 0 {
         p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0
     } else {
@@ -357,6 +386,36 @@ mod tests {
         assert!(err.to_string().contains("no pixels"), "{err}");
         let err = from_edge_map(&GrayImage::new(5, 0), &EdgeParams::default()).unwrap_err();
         assert!(err.to_string().contains("edge map"), "{err}");
+    }
+
+    /// The table lookup is the rule as Zhang and Suen state it, on the neighbours read from
+    /// the image, for every 3x3 neighbourhood and both sub-iterations.
+    #[test]
+    fn the_thinning_table_is_the_zhang_suen_rule_on_every_neighbourhood() {
+        // Offsets of P2..P9 (clockwise from north) in a 3-wide patch around its centre 4.
+        let at = [1usize, 2, 5, 8, 7, 6, 3, 0];
+        for code in 0..256usize {
+            let mut px = [0u8; 9];
+            px[4] = 1;
+            for (k, &o) in at.iter().enumerate() {
+                px[o] = ((code >> k) & 1) as u8;
+            }
+            let n: Vec<u8> = at.iter().map(|&o| px[o]).collect();
+            let b: u8 = n.iter().sum();
+            let a = (0..8).filter(|&k| n[k] == 0 && n[(k + 1) % 8] == 1).count();
+            let (p2, p4, p6, p8) = (n[0], n[2], n[4], n[6]);
+            let want = [
+                (2..=6).contains(&b) && a == 1 && p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0,
+                (2..=6).contains(&b) && a == 1 && p2 * p4 * p8 == 0 && p2 * p6 * p8 == 0,
+            ];
+            for (step, want) in want.into_iter().enumerate() {
+                assert_eq!(
+                    zhang_suen_removable(&px, 4, 3, step),
+                    want,
+                    "{code:08b} {step}"
+                );
+            }
+        }
     }
 
     #[test]
