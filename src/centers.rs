@@ -261,9 +261,8 @@ fn pair_centers(
         let q = [s1.a[0] + a * d1[0], s1.a[1] + a * d1[1]];
         (q, dot(sub(s2.a, q), d2))
     };
-    let dir2 = d2;
     // Sample k of S2 sits at tau_a2 + k * step2 (step2 < 0 if S2 runs against d1).
-    let step2 = if parallel { h2 * dot(dir2, d1) } else { h2 };
+    let step2 = if parallel { h2 * dot(d2, d1) } else { h2 };
     let band = 2.0 * t_e;
     for k1 in 0..=n1 {
         let p1 = [
@@ -288,8 +287,8 @@ fn pair_centers(
             }
             for k2 in ka as usize..=kb as usize {
                 let p2 = [
-                    s2.a[0] + k2 as f64 * h2 * dir2[0],
-                    s2.a[1] + k2 as f64 * h2 * dir2[1],
+                    s2.a[0] + k2 as f64 * h2 * d2[0],
+                    s2.a[1] + k2 as f64 * h2 * d2[1],
                 ];
                 let Some((c, e, axis)) = center_of(p1, d1, p2, d2, p.parallel_sin) else {
                     continue;

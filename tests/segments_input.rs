@@ -83,6 +83,15 @@ fn sixteen_bit_and_colour_images_are_scaled_to_8_bit() {
     }
 }
 
+/// Runs `contour_grouping segments ARGS...`.
+fn segments_cli(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(common::binary())
+        .arg("segments")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn segments_cli_writes_json_and_preview() {
     let dir = common::tempdir();
@@ -90,16 +99,16 @@ fn segments_cli_writes_json_and_preview() {
     rectangle_u16().save(&img).unwrap();
     let json = dir.path().join("segs.json");
     let png = dir.path().join("preview.png");
-    let out = Command::new(common::binary())
-        .args(["segments", "--image"])
-        .arg(&img)
-        .arg("-o")
-        .arg(&json)
-        .arg("--preview")
-        .arg(&png)
-        .args(["--set", "segments.min_length=10"])
-        .output()
-        .unwrap();
+    let out = segments_cli(&[
+        "--image".as_ref(),
+        img.as_ref(),
+        "-o".as_ref(),
+        json.as_ref(),
+        "--preview".as_ref(),
+        png.as_ref(),
+        "--set".as_ref(),
+        "segments.min_length=10".as_ref(),
+    ]);
     assert!(
         out.status.success(),
         "{}",
@@ -112,34 +121,30 @@ fn segments_cli_writes_json_and_preview() {
     assert_eq!((preview.width(), preview.height()), (80, 60));
 
     // Unreadable input: exit code 1 and the file named.
-    let out = Command::new(common::binary())
-        .args(["segments", "--edges", "/nonexistent/x_edges.tif", "-o"])
-        .arg(&json)
-        .output()
-        .unwrap();
+    let out = segments_cli(&[
+        "--edges".as_ref(),
+        "/nonexistent/x_edges.tif".as_ref(),
+        "-o".as_ref(),
+        json.as_ref(),
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("x_edges.tif"));
     // Neither input given.
-    let out = Command::new(common::binary())
-        .args(["segments", "-o"])
-        .arg(&json)
-        .output()
-        .unwrap();
+    let out = segments_cli(&["-o".as_ref(), json.as_ref()]);
     assert!(!out.status.success());
     // An edge map of another size than the image: an error naming both files and sizes,
     // and no output written.
     let small = dir.path().join("small_edges.png");
     image::GrayImage::new(40, 30).save(&small).unwrap();
     let json2 = dir.path().join("segs2.json");
-    let out = Command::new(common::binary())
-        .args(["segments", "--edges"])
-        .arg(&small)
-        .arg("--image")
-        .arg(&img)
-        .arg("-o")
-        .arg(&json2)
-        .output()
-        .unwrap();
+    let out = segments_cli(&[
+        "--edges".as_ref(),
+        small.as_ref(),
+        "--image".as_ref(),
+        img.as_ref(),
+        "-o".as_ref(),
+        json2.as_ref(),
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     for part in ["small_edges.png", "rect16.png", "40x30", "80x60"] {
