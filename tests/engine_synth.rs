@@ -38,7 +38,7 @@ fn boundary_pr(det: &Detection, outline: &image::GrayImage, bbox: [f64; 4]) -> (
 }
 
 fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
-    contour_grouping::grouping::detect::iou(a, b)
+    contour_grouping::grouping::nms::iou(a, b)
 }
 
 fn scene(

@@ -7,7 +7,9 @@
 pub mod contour;
 pub mod detect;
 pub mod elastic;
+pub mod nms;
 pub mod observer;
+pub mod seeds;
 pub mod support;
 pub mod verify;
 pub mod vote;
@@ -275,7 +277,7 @@ impl Pipeline {
                 ));
             }
             let dets = hyps.into_iter().map(|h| h.detection).collect();
-            detections.extend(detect::suppress(dets, p));
+            detections.extend(nms::suppress(dets, p));
         }
         detections.sort_by(|a, b| b.score.total_cmp(&a.score));
         observer.detections(&detections);

@@ -2,7 +2,7 @@
 //! whose field order and types are those of the `.msg` files in `defs/` (copied from the Jazzy
 //! packages); a unit test checks them against those files.
 //!
-//! Serialised with [`super::cdr`] they are byte-identical to what rosidl's Fast CDR code writes.
+//! Serialised with [`super::to_cdr`] they are byte-identical to what rosidl's Fast CDR code writes.
 
 use serde::{Deserialize, Serialize};
 

@@ -365,7 +365,7 @@ pub fn check_truth(scene: &Scene, result: &FrameResult, tol: f64) -> bool {
         return false;
     };
     let t = scene.truth.objects[0].bbox;
-    let o = contour_grouping::grouping::detect::iou(&best.bbox, &t);
+    let o = contour_grouping::grouping::nms::iou(&best.bbox, &t);
     assert!(o >= 0.5, "bbox {:?} vs truth {t:?}: IoU {o:.2}", best.bbox);
     let m = tol * (t[2] - t[0]).hypot(t[3] - t[1]);
     for p in &best.skeleton {
