@@ -197,4 +197,61 @@ mod tests {
         p.detection.box_vote_ratio = 1.0;
         assert_eq!(suppress(hyps, &p)[0].bbox, [0.0, 0.0, 10.0, 10.0]);
     }
+
+    proptest::proptest! {
+        /// With box voting off, `suppress` is plain greedy suppression: its detections come
+        /// best first, at most `max_detections`, none below `min_score`, none that a better
+        /// kept one of the same model suppresses; and every hypothesis left out is below
+        /// `min_score`, suppressed by a kept one, or beyond a full list.
+        #[test]
+        fn suppression_keeps_the_greedy_invariants(
+            raw in proptest::collection::vec(
+                (0.0f64..80.0, 0.0f64..80.0, 2.0f64..40.0, 2.0f64..40.0, 0.0f64..1.0, 0usize..2),
+                0..40,
+            ),
+            nms_iou in 0.1f64..0.9,
+            nms_containment in 0.5f64..1.0,
+            max_detections in 1usize..8,
+            min_score in 0.0f64..0.5,
+        ) {
+            let mut p = Params::default();
+            let d = &mut p.detection;
+            (d.nms_iou, d.nms_containment, d.max_detections, d.min_score) =
+                (nms_iou, nms_containment, max_detections, min_score);
+            d.box_vote_ratio = 1.0;
+            let hyps: Vec<Detection> = raw
+                .iter()
+                .map(|&(x, y, w, h, score, m)| Detection {
+                    model: ["a", "b"][m].into(),
+                    score,
+                    bbox: [x, y, x + w, y + h],
+                    segments: Vec::new(),
+                    skeleton: Vec::new(),
+                    evidence: Default::default(),
+                })
+                .collect();
+            let out = suppress(hyps.clone(), &p);
+            let d = &p.detection;
+            proptest::prop_assert!(out.len() <= d.max_detections);
+            proptest::prop_assert!(out.windows(2).all(|w| w[0].score >= w[1].score));
+            proptest::prop_assert!(out.iter().all(|o| o.score >= d.min_score));
+            for (i, a) in out.iter().enumerate() {
+                for b in &out[i + 1..] {
+                    proptest::prop_assert!(
+                        a.model != b.model || !suppresses(&a.bbox, &b.bbox, d),
+                        "{:?} kept under {:?}", b.bbox, a.bbox
+                    );
+                }
+            }
+            let kept = |h: &Detection| {
+                out.iter().any(|o| o.score == h.score && o.bbox == h.bbox && o.model == h.model)
+            };
+            for h in hyps.iter().filter(|h| h.score >= d.min_score && !kept(h)) {
+                let covered = out.iter().any(|o| {
+                    o.model == h.model && o.score >= h.score && suppresses(&o.bbox, &h.bbox, d)
+                });
+                proptest::prop_assert!(covered || out.len() == d.max_detections, "{:?} lost", h.bbox);
+            }
+        }
+    }
 }
