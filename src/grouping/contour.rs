@@ -16,8 +16,9 @@
 use super::Detection;
 use super::detect::FrameData;
 use super::elastic::Bent;
+use super::outline::Outline;
 use super::support::SegmentGrid;
-use super::verify::{Outline, Verdict, bbox_of};
+use super::verify::{Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
 use crate::params::{BoxFrom, Params};

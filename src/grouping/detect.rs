@@ -8,9 +8,10 @@ use rand_chacha::ChaCha8Rng;
 
 use super::elastic;
 use super::nms::{greedy_nms, iou};
+use super::outline::Outline;
 use super::seeds::{Seed, placement_at, seeds, start_near};
 use super::support::SegmentGrid;
-use super::verify::{self, Outline, Placement, Verdict};
+use super::verify::{self, Placement, Verdict};
 use super::{Detection, Observer, ParticleView, StepView};
 use crate::centers::CenterPoint;
 use crate::filter::motion::{Frame, SimilarityFit};

@@ -3,8 +3,9 @@
 //! programming. A hand-drawn model never fits an instance exactly; this is the score that
 //! ranks walked hypotheses ([`super::detect::hypotheses`]).
 
+use super::outline::Outline;
 use super::support::SegmentGrid;
-use super::verify::{Check, Outline, Placed, Placement, arc, bbox_of, tolerance};
+use super::verify::{Check, Placed, Placement, arc, bbox_of, tolerance};
 
 /// The elastic fit of a placement: its score ([`elastic_fit`]) and each arc's best shift.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -9,6 +9,7 @@ pub mod detect;
 pub mod elastic;
 pub mod nms;
 pub mod observer;
+pub mod outline;
 pub mod seeds;
 pub mod support;
 pub mod verify;

@@ -7,7 +7,8 @@
 //! `detection.starts` go on to the full verification ([`super::detect::hypotheses`]).
 
 use super::detect::{FrameData, PathPlan, scale_range, wrap};
-use super::verify::{self, Outline, Placement, Verdict};
+use super::outline::Outline;
+use super::verify::{self, Placement, Verdict};
 use crate::filter::motion::Frame;
 use crate::filter::{self, Start};
 use crate::model::ShapeModel;
