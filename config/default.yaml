@@ -108,3 +108,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   open_end_reach: 0.15      # from a drawing's free line ends the contour follows segments on, up to this * placed height
   contour_along: 0.6        # a segment joins the contour when this share of its length lies along the placed outline (cut to it)
   bbox: outline_and_contour  # a detection's box holds: outline (the placed model outline and its open ends' segments), contour (the grouped segments alone), outline_and_contour
+  trace_reach: 3.0          # the bent outline is traced onto the edges before grouping: points move along their normals up to this many verification tolerances (0 = off)
+  trace_step: 0.125         # tracing: offsets along the normal this many tolerances apart; neighbours at most one offset apart
+  trace_support: 1.0        # tracing: a point's support counts segments within this many tolerances (orientation matching)
+  trace_prior: 0.01         # tracing: cost per offset step away from the bent outline (support is at most 1 per point)

@@ -416,6 +416,25 @@ pub struct DetectionParams {
     pub contour_along: f64,
     /// What a detection's box encloses ([`BoxFrom`]).
     pub bbox: BoxFrom,
+    /// The bent outline is traced onto the image's edges before its segments are grouped
+    /// ([`crate::grouping::trace`]): each point may move along its normal by up to this
+    /// many verification tolerances (0 = not traced). 3: boundary precision / recall 0.787
+    /// / 0.721 on the ETHZ development split against 0.782 / 0.710 untraced, the same
+    /// detection rates (2 and 4: 0.785 / 0.722 and 0.782 / 0.722, with offsets a quarter
+    /// tolerance apart and a support radius of half a tolerance).
+    pub trace_reach: f64,
+    /// Tracing: the offsets along the normal are this many tolerances apart; neighbouring
+    /// points move by at most one offset apart, so this also bounds how steeply the trace
+    /// leaves the outline. 0.125 rather than 0.25 (0.787 / 0.726 on ETHZ): with the steeper
+    /// trace, clutter beside a faded arc of a synthetic bottle joined its contour
+    /// (precision 1.00 to 0.83 in one scene of `tests/engine_synth.rs`).
+    pub trace_step: f64,
+    /// Tracing: a point's support at an offset counts the segments within this many
+    /// tolerances of it (orientation matching).
+    pub trace_support: f64,
+    /// Tracing: the cost of each offset step away from the bent outline, against a
+    /// support of at most 1 per point (so that where no edge backs it the trace stays).
+    pub trace_prior: f64,
 }
 
 /// What a detection's box encloses (`detection.bbox`).
@@ -475,6 +494,10 @@ impl Default for DetectionParams {
             open_end_reach: 0.15,
             contour_along: 0.6,
             bbox: BoxFrom::OutlineAndContour,
+            trace_reach: 3.0,
+            trace_step: 0.125,
+            trace_support: 1.0,
+            trace_prior: 0.01,
         }
     }
 }
@@ -688,6 +711,10 @@ impl Params {
             d.contour_along > 0.0 && d.contour_along <= 1.0,
             "must lie in (0, 1]: a share of the segment's length",
         );
+        c.non_negative("detection.trace_reach", d.trace_reach);
+        c.positive("detection.trace_step", d.trace_step);
+        c.positive("detection.trace_support", d.trace_support);
+        c.non_negative("detection.trace_prior", d.trace_prior);
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
         c.within("detection.max_aspect", d.max_aspect, 1.0, 4.0);
         c.positive("detection.verify_tolerance", d.verify_tolerance);

@@ -7,7 +7,8 @@
 //! (within twice the verification tolerance, orientation matching); a segment the walk did not
 //! visit joins when it lies along the outline within the tolerance. Either must lie along for
 //! `detection.contour_along` of its length and joins cut to that part. The outline is taken as
-//! the elastic verification bent it (each arc at its best shift). The contour is ordered
+//! the elastic verification bent it (each arc at its best shift) and traced onto the edges
+//! ([`super::trace`]). The contour is ordered
 //! along the outline; the segments along a mask's hole borders (a mug handle's inner side)
 //! follow. Where a line drawing stops short of closing the object (its free line
 //! ends: a giraffe's legs cut off), the contour is followed on along the image's segments
@@ -18,6 +19,7 @@ use super::detect::FrameData;
 use super::elastic::Bent;
 use super::outline::Outline;
 use super::support::SegmentGrid;
+use super::trace::{Trace, trace};
 use super::verify::{Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
@@ -188,8 +190,12 @@ pub fn detection(
     p: &Params,
 ) -> Detection {
     // The outline as the elastic fit bends it: each arc where the edges back it best.
-    let (rigid, pts, tans, ob, tau) = (&bent.rigid, &bent.pts, &bent.tans, bent.bbox, bent.tau);
+    let (rigid, bent_pts, tans, ob, tau) =
+        (&bent.rigid, &bent.pts, &bent.tans, bent.bbox, bent.tau);
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
+    // Its segments are grouped along it as traced onto the edges.
+    let tr = Trace::of(&p.detection);
+    let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr);
     let min_along = p.detection.contour_along;
     // Walk segments, in walk order.
     let mut walked: Vec<usize> = Vec::new();
@@ -223,8 +229,8 @@ pub fn detection(
     let shifted = |q: [f64; 2]| {
         let i = nearest(rigid, q);
         [
-            q[0] + pts[i][0] - rigid[i][0],
-            q[1] + pts[i][1] - rigid[i][1],
+            q[0] + bent_pts[i][0] - rigid[i][0],
+            q[1] + bent_pts[i][1] - rigid[i][1],
         ]
     };
     let step = model.height / rigid.len().max(1) as f64;

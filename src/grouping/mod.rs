@@ -12,6 +12,7 @@ pub mod observer;
 pub mod outline;
 pub mod seeds;
 pub mod support;
+pub mod trace;
 pub mod verify;
 pub mod vote;
 

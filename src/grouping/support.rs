@@ -188,6 +188,18 @@ impl<'a> SegmentGrid<'a> {
             .for_each(|e| f(e.index as usize));
     }
 
+    /// The segments in the cells within `radius` of `q` whose orientation is within the
+    /// tolerance of the unit tangent `t`, each once.
+    fn oriented_near(&self, q: [f64; 2], t: [f64; 2], radius: f64, sin_tol: f64) -> Vec<&Entry> {
+        let mut near: Vec<&Entry> = self
+            .entries_near(q, radius)
+            .filter(|e| !e.turned(t, sin_tol))
+            .collect();
+        near.sort_unstable_by_key(|e| e.index);
+        near.dedup_by_key(|e| e.index);
+        near
+    }
+
     /// [`SegmentGrid::point_support`] of `q + off` for each of `offsets`, into `out`: the
     /// segments near all of them are gathered, and their orientation tested, once.
     pub fn shifted_supports(
@@ -203,18 +215,67 @@ impl<'a> SegmentGrid<'a> {
             .iter()
             .map(|o| o[0].abs().max(o[1].abs()))
             .fold(0.0, f64::max);
-        let mut near: Vec<&Entry> = self
-            .entries_near(q, tau + reach)
-            .filter(|e| !e.turned(t, sin_tol))
-            .collect();
-        near.sort_unstable_by_key(|e| e.index);
-        near.dedup_by_key(|e| e.index);
+        let near = self.oriented_near(q, t, tau + reach, sin_tol);
         for (o, slot) in offsets.iter().zip(out.iter_mut()) {
             let x = [q[0] + o[0], q[1] + o[1]];
             // The same maximum as a query at `x`: segments beyond `tau` add nothing.
             *slot = near
                 .iter()
                 .fold(0.0, |best: f64, e| best.max(e.support(x, tau)));
+        }
+    }
+
+    /// [`SegmentGrid::point_support`] of `q + o_j ν` for `o_j = (j − k) step`, `j` in
+    /// `0..out.len()` (`ν` a unit normal of the tangent `t`), into `out`: the same values as
+    /// a query at each of those points, with each segment tried only at the offsets where
+    /// its line lies within `tau` (the distance to a segment is at least that to its line,
+    /// which changes linearly along `ν`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn normal_supports(
+        &self,
+        q: [f64; 2],
+        t: [f64; 2],
+        tau: f64,
+        sin_tol: f64,
+        nu: [f64; 2],
+        step: f64,
+        k: usize,
+        out: &mut [f64],
+    ) {
+        let m = out.len();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        if m == 0 {
+            return;
+        }
+        let reach = (k.max(m - 1 - k.min(m - 1)) as f64 * step) * nu[0].abs().max(nu[1].abs());
+        let near = self.oriented_near(q, t, tau + reach, sin_tol);
+        let at = |j: usize| {
+            let o = (j as f64 - k as f64) * step;
+            [q[0] + nu[0] * o, q[1] + nu[1] * o]
+        };
+        for e in near {
+            // Signed distance to the segment's line at offset o: s0 + o rate.
+            let n = [-e.u[1], e.u[0]];
+            let s0 = (q[0] - e.a[0]) * n[0] + (q[1] - e.a[1]) * n[1];
+            let rate = (nu[0] * n[0] + nu[1] * n[1]) * step;
+            let (lo, hi) = if rate.abs() > 1e-12 {
+                // |s0 + (j − k) rate| <= tau, with a hair of slack for rounding.
+                let (a, b) = ((-tau - s0) / rate, (tau - s0) / rate);
+                let (a, b) = (a.min(b), a.max(b));
+                let lo = (a + k as f64 - 1e-6).ceil().max(0.0);
+                let hi = (b + k as f64 + 1e-6).floor().min((m - 1) as f64);
+                if lo > hi {
+                    continue;
+                }
+                (lo as usize, hi as usize)
+            } else if s0.abs() <= tau * (1.0 + 1e-9) {
+                (0, m - 1)
+            } else {
+                continue;
+            };
+            for (j, slot) in out.iter_mut().enumerate().take(hi + 1).skip(lo) {
+                *slot = slot.max(e.support(at(j), tau));
+            }
         }
     }
 }
@@ -317,6 +378,18 @@ mod tests {
             grid.shifted_supports(q, t, tau, 0.5, &offsets, &mut out);
             for (o, got) in offsets.iter().zip(&out) {
                 let x = [q[0] + o[0], q[1] + o[1]];
+                assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
+            }
+            // Offsets along the normal: each segment tried only where its line is near,
+            // the same values bit for bit.
+            let nu = [-t[1], t[0]];
+            let step = rng.random_range(0.2..3.0);
+            let k = rng.random_range(0..12usize);
+            let mut out = vec![f64::NAN; k + rng.random_range(1..12usize)];
+            grid.normal_supports(q, t, tau, 0.5, nu, step, k, &mut out);
+            for (j, got) in out.iter().enumerate() {
+                let o = (j as f64 - k as f64) * step;
+                let x = [q[0] + nu[0] * o, q[1] + nu[1] * o];
                 assert_eq!(*got, grid.point_support(x, t, tau, 0.5), "at {x:?}");
             }
         }
