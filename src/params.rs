@@ -414,6 +414,16 @@ pub struct DetectionParams {
     /// placed outline (within the tolerance, orientation matching) run over at least this
     /// share of its length; it joins cut to that run (1 = only wholly along).
     pub contour_along: f64,
+    /// Sect. 3, step 4: a segment the walk grouped lies along the (traced) outline when
+    /// within this many verification tolerances of it; the walk's pairs are symmetric
+    /// evidence already, so they may lie farther than the other segments. (On the ETHZ
+    /// development split, traced: 1.5, 2 and 2.5 give boundary precision / recall 0.803 /
+    /// 0.705, 0.787 / 0.721 and 0.774 / 0.735, the same detection rates.)
+    pub contour_walk_tolerance: f64,
+    /// A segment the walk did not group joins the contour when within this many
+    /// verification tolerances of the (traced) outline, and a hole's border (1.25: 0.775 /
+    /// 0.732).
+    pub contour_tolerance: f64,
     /// What a detection's box encloses ([`BoxFrom`]).
     pub bbox: BoxFrom,
     /// The bent outline is traced onto the image's edges before its segments are grouped
@@ -493,6 +503,8 @@ impl Default for DetectionParams {
             elastic_link: 4,
             open_end_reach: 0.15,
             contour_along: 0.6,
+            contour_walk_tolerance: 2.0,
+            contour_tolerance: 1.0,
             bbox: BoxFrom::OutlineAndContour,
             trace_reach: 3.0,
             trace_step: 0.125,
@@ -711,6 +723,8 @@ impl Params {
             d.contour_along > 0.0 && d.contour_along <= 1.0,
             "must lie in (0, 1]: a share of the segment's length",
         );
+        c.positive("detection.contour_walk_tolerance", d.contour_walk_tolerance);
+        c.positive("detection.contour_tolerance", d.contour_tolerance);
         c.non_negative("detection.trace_reach", d.trace_reach);
         c.positive("detection.trace_step", d.trace_step);
         c.positive("detection.trace_support", d.trace_support);

@@ -4,8 +4,9 @@
 //! Departure: the walk only visits pairs of symmetric segments, so the outline's ends (a
 //! bottle's base, a swan's beak) are never source segments; and a walk may step on a
 //! distractor between the sides. A walk segment is kept when it lies along the placed outline
-//! (within twice the verification tolerance, orientation matching); a segment the walk did not
-//! visit joins when it lies along the outline within the tolerance. Either must lie along for
+//! (within `detection.contour_walk_tolerance`, twice the verification tolerance, orientation
+//! matching); a segment the walk did not visit joins when it lies along the outline within
+//! `detection.contour_tolerance` (the tolerance). Either must lie along for
 //! `detection.contour_along` of its length and joins cut to that part. The outline is taken as
 //! the elastic verification bent it (each arc at its best shift) and traced onto the edges
 //! ([`super::trace`]). The contour is ordered
@@ -197,6 +198,10 @@ pub fn detection(
     let tr = Trace::of(&p.detection);
     let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr);
     let min_along = p.detection.contour_along;
+    let (walk_tol, tol) = (
+        p.detection.contour_walk_tolerance * tau,
+        p.detection.contour_tolerance * tau,
+    );
     // Walk segments, in walk order.
     let mut walked: Vec<usize> = Vec::new();
     let mut skeleton = Vec::new();
@@ -216,12 +221,12 @@ pub fn detection(
     let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
     for &s in &walked {
         if let Some((i, piece)) =
-            along_outline(&fd.segments[s], pts, tans, 2.0 * tau, sin_tol, min_along)
+            along_outline(&fd.segments[s], pts, tans, walk_tol, sin_tol, min_along)
         {
             chosen.push((i, s, piece));
         }
     }
-    let more = along_curve(fd, pts, tans, tau, sin_tol, min_along, &chosen);
+    let more = along_curve(fd, pts, tans, tol, sin_tol, min_along, &chosen);
     chosen.extend(more);
     chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
     // The borders of the shape's holes (a mug handle's inner side), each point moved with
@@ -245,7 +250,7 @@ pub fn detection(
         let (hp, ht) =
             Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
         let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
-        let mut inner = along_curve(fd, &hp, &ht, tau, sin_tol, min_along, &chosen);
+        let mut inner = along_curve(fd, &hp, &ht, tol, sin_tol, min_along, &chosen);
         inner.sort_unstable_by_key(|&(i, s, _)| (i, s));
         chosen.extend(inner);
     }
