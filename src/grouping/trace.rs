@@ -42,7 +42,8 @@ impl Trace {
 /// [`SegmentGrid::point_support`] within `support` tolerances, orientation within the angle
 /// whose sine is `sin_tol`) less `prior` per offset step from the outline. Where two
 /// consecutive points lie more than three times the median spacing apart (the outline's
-/// separate curves, a line drawing's strokes) the chain is not linked.
+/// separate curves, a line drawing's strokes) the chain is not linked; nor is the last
+/// point of a closed outline to its first (as in [`super::elastic::elastic_fit`]).
 pub fn trace(
     grid: &SegmentGrid<'_>,
     pts: &[[f64; 2]],
