@@ -247,7 +247,8 @@ impl<'a> SegmentGrid<'a> {
         if m == 0 {
             return;
         }
-        let reach = (k.max(m - 1 - k.min(m - 1)) as f64 * step) * nu[0].abs().max(nu[1].abs());
+        // The largest offset's reach along x or y (`|j − k|` is largest at an end).
+        let reach = (k.max((m - 1).saturating_sub(k)) as f64 * step) * nu[0].abs().max(nu[1].abs());
         let near = self.oriented_near(q, t, tau + reach, sin_tol);
         let at = |j: usize| {
             let o = (j as f64 - k as f64) * step;

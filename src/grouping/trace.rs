@@ -73,12 +73,11 @@ pub fn trace(
         .windows(2)
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
         .collect();
-    let mut sorted = gaps.clone();
-    sorted.sort_unstable_by(f64::total_cmp);
-    let linked: Vec<bool> = gaps
-        .iter()
-        .map(|&g| g <= 3.0 * sorted[sorted.len() / 2])
-        .collect();
+    let mut order = gaps.clone();
+    let median = *order
+        .select_nth_unstable_by(gaps.len() / 2, f64::total_cmp)
+        .1;
+    let linked: Vec<bool> = gaps.iter().map(|&g| g <= 3.0 * median).collect();
     // Each point's gain at each offset (`gain[i * m + j]`).
     let mut gain = vec![0.0; n * m];
     for (i, row) in gain.chunks_mut(m).enumerate() {
