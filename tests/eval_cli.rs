@@ -115,6 +115,7 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
     );
 
     let (a, b) = (untimed(&one), untimed(&two));
+    assert_eq!(a["edges"], "given", "the dataset's edge maps by default");
     assert_eq!(a["images"], 5);
     assert_eq!(a["pairs"], 5);
     assert_eq!(a, b, "results differ between --jobs 1 and --jobs 2");

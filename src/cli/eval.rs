@@ -30,8 +30,29 @@ pub struct EvalArgs {
     /// Fail (exit 1) if the mean detection rate at 0.4 FPPI (IoU 0.5) is below this.
     #[arg(long, value_name = "X")]
     min_mean_dr: Option<f64>,
+    /// Where the front end's edges come from: the dataset's edge maps (`given`, the
+    /// benchmark's protocol: ETHZ's Berkeley `*_edges.tif`), or Canny on the photographs
+    /// (`canny`, as the node runs on camera images; `edges.canny_*` parameters).
+    #[arg(long, value_enum, default_value_t = Edges::Given)]
+    edges: Edges,
     #[command(flatten)]
     config: ConfigArgs,
+}
+
+/// `eval --edges`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Edges {
+    Given,
+    Canny,
+}
+
+impl From<Edges> for eval::EdgeSource {
+    fn from(e: Edges) -> Self {
+        match e {
+            Edges::Given => eval::EdgeSource::Given,
+            Edges::Canny => eval::EdgeSource::Canny,
+        }
+    }
 }
 
 /// Runs the evaluation, prints the table, writes the results, checks the floor.
@@ -74,12 +95,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     );
     let bar = indicatif::ProgressBar::new(dataset.images.len() as u64);
     let start = std::time::Instant::now();
-    let pairs = eval::run_all(&dataset, &models, &params, jobs, &|done, _| {
+    let source = eval::EdgeSource::from(args.edges);
+    let pairs = eval::run_all(&dataset, &models, &params, source, jobs, &|done, _| {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let report = eval::report::evaluate(&dataset, &pairs, &classes, &params)?;
+    let report = eval::report::evaluate(&dataset, &pairs, &classes, &params, source)?;
     // The results file first, then the printout, then the floor's verdict: a reader of
     // stdout that stops early (`| head`) loses neither the file nor a failed floor.
     if let Some(path) = &args.out {

@@ -320,6 +320,11 @@ impl ImageEntry {
         format!("{}/{}", self.class.dir(), self.name)
     }
 
+    /// Loads the photograph (`*.jpg`) in gray.
+    pub fn load_gray(&self) -> Result<GrayImage> {
+        load_gray_sized(&self.image_path, self.width, self.height)
+    }
+
     /// Loads the edge map (`*_edges.tif`, 8-bit gray).
     pub fn load_edges(&self) -> Result<GrayImage> {
         load_gray_sized(&self.edges_path, self.width, self.height)

@@ -26,6 +26,47 @@ use crate::params::Params;
 pub use dataset::{Class, Dataset, ImageEntry};
 pub use report::{ClassReport, EvalReport};
 
+/// Where the front end's edges come from on a dataset image (`eval --edges`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeSource {
+    /// The edge map the dataset ships (`*_edges.tif`, the Berkeley edges of ETHZ): the
+    /// benchmark's protocol.
+    #[default]
+    Given,
+    /// Canny on the photograph itself (`*.jpg`), as the live node runs on camera images.
+    Canny,
+}
+
+impl EdgeSource {
+    /// The name `eval --edges` takes and the report prints.
+    pub fn name(self) -> &'static str {
+        match self {
+            EdgeSource::Given => "given",
+            EdgeSource::Canny => "canny",
+        }
+    }
+}
+
+impl ImageEntry {
+    /// The front end's input for this image: its edge map, or its photograph in gray for
+    /// Canny.
+    pub fn load_input(&self, source: EdgeSource) -> Result<image::GrayImage> {
+        match source {
+            EdgeSource::Given => self.load_edges(),
+            EdgeSource::Canny => self.load_gray(),
+        }
+    }
+}
+
+/// The pipeline's input for an image loaded by [`ImageEntry::load_input`].
+pub fn frame_input(source: EdgeSource, loaded: &image::GrayImage) -> FrameInput<'_> {
+    match source {
+        EdgeSource::Given => FrameInput::EdgeMap(loaded),
+        EdgeSource::Canny => FrameInput::Image(loaded),
+    }
+}
+
 /// One class's model, ready to run.
 #[derive(Debug, Clone)]
 pub struct ClassModel {
@@ -69,7 +110,8 @@ pub fn build_models(
         .collect()
 }
 
-/// Runs every model on every image with `jobs` worker threads.
+/// Runs every model on every image with `jobs` worker threads, the front end on the edges
+/// `source` says.
 ///
 /// Work is handed out image by image (the edge map is read once and all models run on it);
 /// results are stored by image index, so they do not depend on `jobs` or on scheduling.
@@ -80,6 +122,7 @@ pub fn run_all(
     dataset: &Dataset,
     models: &[ClassModel],
     params: &Params,
+    source: EdgeSource,
     jobs: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<PairResult>> {
@@ -101,7 +144,7 @@ pub fn run_all(
                     if i >= total || failed.load(Ordering::Relaxed) {
                         break;
                     }
-                    let run = || run_image(dataset, i, models, &pipelines);
+                    let run = || run_image(dataset, i, models, &pipelines, source);
                     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
                         .unwrap_or_else(|panic| {
                             let why = panic
@@ -110,7 +153,7 @@ pub fn run_all(
                                 .or_else(|| panic.downcast_ref::<&str>().copied())
                                 .unwrap_or("unknown cause");
                             Err(Error::input(
-                                dataset.images[i].edges_path.display().to_string(),
+                                dataset.images[i].id(),
                                 format!("the pipeline panicked: {why}"),
                             ))
                         });
@@ -141,15 +184,15 @@ fn run_image(
     index: usize,
     models: &[ClassModel],
     pipelines: &[Pipeline],
+    source: EdgeSource,
 ) -> Result<Vec<PairResult>> {
-    let entry = &dataset.images[index];
-    let edges = entry.load_edges()?;
+    let loaded = dataset.images[index].load_input(source)?;
     models
         .iter()
         .zip(pipelines)
         .map(|(m, pipeline)| {
             let start = std::time::Instant::now();
-            let result = pipeline.run(FrameInput::EdgeMap(&edges), &mut NoObserver)?;
+            let result = pipeline.run(frame_input(source, &loaded), &mut NoObserver)?;
             Ok(PairResult {
                 image: index,
                 class: m.class,
@@ -160,4 +203,75 @@ fn run_image(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{Placement, SceneSpec, render};
+
+    /// A dataset of one synthetic bottle per class folder whose shipped edge maps are blank:
+    /// the given edges find nothing there, Canny on the photographs finds each bottle.
+    #[test]
+    fn canny_runs_on_the_photographs_and_given_edges_on_the_edge_maps() {
+        let root = tempfile::tempdir().unwrap();
+        let scene = render(&SceneSpec {
+            width: 200,
+            height: 200,
+            objects: vec![Placement {
+                shape: "bottle".into(),
+                center: [100.0, 100.0],
+                height: 150.0,
+                rotation: 0.0,
+            }],
+            seed: 3,
+            ..SceneSpec::default()
+        })
+        .unwrap();
+        let truth = scene.truth.objects[0].bbox;
+        for class in Class::ALL {
+            let dir = root.path().join(class.dir());
+            std::fs::create_dir_all(&dir).unwrap();
+            scene.image.save(dir.join("one.jpg")).unwrap();
+            image::GrayImage::new(200, 200)
+                .save(dir.join("one_edges.tif"))
+                .unwrap();
+            let gt = format!("{} {} {} {}\n", truth[0], truth[1], truth[2], truth[3]);
+            std::fs::write(dir.join(format!("one_{}.groundtruth", class.name())), gt).unwrap();
+        }
+        let dataset = Dataset::open(root.path()).unwrap();
+        let params = Params::default();
+        let models = vec![ClassModel {
+            class: Class::Bottles,
+            model: crate::model::build_builtin("bottle", &params.model).unwrap(),
+        }];
+        let run = |source| run_all(&dataset, &models, &params, source, 1, &|_, _| {}).unwrap();
+        let given = run(EdgeSource::Given);
+        assert_eq!(given.len(), 5);
+        assert!(
+            given.iter().all(|p| p.detections.is_empty()),
+            "blank edge maps"
+        );
+        let canny = run(EdgeSource::Canny);
+        assert_eq!(canny.len(), 5);
+        for pair in &canny {
+            let best = pair.detections.first().expect("Canny finds the bottle");
+            assert!(
+                crate::grouping::nms::iou(&best.bbox, &truth) > 0.7,
+                "{:?} against {truth:?}",
+                best.bbox
+            );
+        }
+        let report = report::evaluate(
+            &dataset,
+            &canny,
+            &[Class::Bottles],
+            &params,
+            EdgeSource::Canny,
+        )
+        .unwrap();
+        assert_eq!(report.edges, EdgeSource::Canny);
+        assert_eq!(report.classes[0].dr_at_0_4_fppi, 1.0);
+        assert!(report.table().contains("edges: Canny on the photographs"));
+    }
 }

@@ -99,6 +99,8 @@ pub struct MeanRow {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EvalReport {
     pub dataset: String,
+    /// Where the front end's edges came from.
+    pub edges: super::EdgeSource,
     /// Images in the set (the FPPI denominator).
     pub images: usize,
     pub pairs: usize,
@@ -120,16 +122,18 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 }
 
 /// Scores `pairs` (from [`super::run_all`]) for `classes`. Outlines are read, and the front
-/// end (with `params`, those of the run) is run again for its segments, only for images with
-/// a correct detection.
+/// end (with `params` and `source`, those of the run) is run again for its segments, only for
+/// images with a correct detection.
 pub fn evaluate(
     dataset: &Dataset,
     pairs: &[PairResult],
     classes: &[Class],
     params: &Params,
+    source: super::EdgeSource,
 ) -> Result<EvalReport> {
     let mut cache = ImageCache {
         params,
+        source,
         outlines: BTreeMap::new(),
         segments: BTreeMap::new(),
     };
@@ -168,6 +172,7 @@ pub fn evaluate(
     };
     Ok(EvalReport {
         dataset: dataset.root.display().to_string(),
+        edges: source,
         images: dataset.images.len(),
         pairs: pairs.len(),
         ms_per_pair_median,
@@ -184,6 +189,7 @@ pub fn evaluate(
 /// segments of the front end.
 struct ImageCache<'p> {
     params: &'p Params,
+    source: super::EdgeSource,
     outlines: BTreeMap<usize, MatchedOutlines>,
     segments: BTreeMap<usize, Vec<[i64; 2]>>,
 }
@@ -202,8 +208,8 @@ impl ImageCache<'_> {
     /// The pixels of all the segments the front end finds in the image's edge map.
     fn segments(&mut self, dataset: &Dataset, image: usize) -> Result<&[[i64; 2]]> {
         if !self.segments.contains_key(&image) {
-            let map = dataset.images[image].load_edges()?;
-            let input = crate::grouping::FrameInput::EdgeMap(&map);
+            let loaded = dataset.images[image].load_input(self.source)?;
+            let input = super::frame_input(self.source, &loaded);
             let (_, segs) = crate::grouping::front_end(input, self.params)?;
             self.segments.insert(image, rasterise(&segs));
         }
@@ -357,7 +363,7 @@ impl EvalReport {
         );
         let _ = writeln!(
             t,
-            "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images. \
+            "\n{} images, {} image-model pairs, {} detections; FPPI over all {} images; {}. \
              Baselines: published, on all 255 images (this set may be a subset). \
              Front end (edges, segments, center points): median {:.1} ms per pair; then {} \
              (medians). Boundary recall bound, all of the image's segments on the outlines of \
@@ -366,6 +372,10 @@ impl EvalReport {
             self.pairs,
             self.detections.len(),
             self.images,
+            match self.edges {
+                super::EdgeSource::Given => "edges: the dataset's edge maps",
+                super::EdgeSource::Canny => "edges: Canny on the photographs",
+            },
             self.front_end_ms_median,
             self.stage_ms_median,
             self.classes
