@@ -111,6 +111,18 @@ impl Class {
     }
 }
 
+/// Where the front end's edges come from on a dataset image (`eval --edges`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeSource {
+    /// The edge map the dataset ships (`*_edges.tif`, the Berkeley edges of ETHZ): the
+    /// benchmark's protocol.
+    #[default]
+    Given,
+    /// Canny on the photograph itself (`*.jpg`), as the live node runs on camera images.
+    Canny,
+}
+
 /// One image of the dataset with its ground truth boxes and the files around it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImageEntry {
@@ -323,6 +335,15 @@ impl ImageEntry {
     /// Loads the photograph (`*.jpg`) in gray.
     pub fn load_gray(&self) -> Result<GrayImage> {
         load_gray_sized(&self.image_path, self.width, self.height)
+    }
+
+    /// The front end's input for this image: its edge map, or its photograph in gray for
+    /// Canny.
+    pub fn load_input(&self, source: EdgeSource) -> Result<GrayImage> {
+        match source {
+            EdgeSource::Given => self.load_edges(),
+            EdgeSource::Canny => self.load_gray(),
+        }
     }
 
     /// Loads the edge map (`*_edges.tif`, 8-bit gray).

@@ -23,41 +23,8 @@ use crate::grouping::{Detection, FrameInput, NoObserver, Pipeline};
 use crate::model::ShapeModel;
 use crate::params::Params;
 
-pub use dataset::{Class, Dataset, ImageEntry};
+pub use dataset::{Class, Dataset, EdgeSource, ImageEntry};
 pub use report::{ClassReport, EvalReport};
-
-/// Where the front end's edges come from on a dataset image (`eval --edges`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EdgeSource {
-    /// The edge map the dataset ships (`*_edges.tif`, the Berkeley edges of ETHZ): the
-    /// benchmark's protocol.
-    #[default]
-    Given,
-    /// Canny on the photograph itself (`*.jpg`), as the live node runs on camera images.
-    Canny,
-}
-
-impl EdgeSource {
-    /// The name `eval --edges` takes and the report prints.
-    pub fn name(self) -> &'static str {
-        match self {
-            EdgeSource::Given => "given",
-            EdgeSource::Canny => "canny",
-        }
-    }
-}
-
-impl ImageEntry {
-    /// The front end's input for this image: its edge map, or its photograph in gray for
-    /// Canny.
-    pub fn load_input(&self, source: EdgeSource) -> Result<image::GrayImage> {
-        match source {
-            EdgeSource::Given => self.load_edges(),
-            EdgeSource::Canny => self.load_gray(),
-        }
-    }
-}
 
 /// The pipeline's input for an image loaded by [`ImageEntry::load_input`].
 pub fn frame_input(source: EdgeSource, loaded: &image::GrayImage) -> FrameInput<'_> {
