@@ -7,6 +7,7 @@
     image_topic: image                # sensor_msgs/Image input (a relative name: under the namespace)
     compressed_topic: image/compressed  # sensor_msgs/CompressedImage input (png or jpeg)
     use_compressed: false             # also subscribe to compressed_topic
+    input_is_edge_map: false          # the images are edge-strength maps (mono8), not photographs: no Canny
     models: [bottle]                  # built-in silhouettes (bottle, mug, swan, apple) or model files
     enable_debug_image: false         # publish ~/debug_image (rgb8, grouped segments drawn)
     publish_particles: true           # publish ~/particles (geometry_msgs/PoseArray)

@@ -168,6 +168,74 @@ fn png_compressed_images_are_served_like_raw_ones() {
 }
 
 #[test]
+fn edge_map_images_are_thresholded_when_input_is_edge_map() {
+    const D: u16 = 50;
+    let Some(py) = common::python("node edge-map input") else {
+        return;
+    };
+    let dir = common::tempdir();
+    // Each scene's outline (255 on the object's border, 0 elsewhere) as an edge map.
+    let scenes = working_scenes(7, 2);
+    let frames: Vec<PeerFrame> = scenes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let o = &s.outlines[0];
+            let (w, h) = o.dimensions();
+            PeerFrame::raw("mono8", w, h, w, o.as_raw().clone(), stamp(D, i as u32))
+        })
+        .collect();
+    let m = manifest(
+        dir.path(),
+        &frames,
+        json!({
+            "image_topic": "/t50/edges",
+            "listen": {"markers": "/t50/contour_grouping/markers"},
+        }),
+    );
+    let node = NodeProc::start(
+        D,
+        dir.path(),
+        &[
+            "--ros-args",
+            "-r",
+            "__ns:=/t50",
+            "-p",
+            "image_topic:=edges",
+            "-p",
+            "input_is_edge_map:=true",
+        ],
+    );
+    let out = dir.path().join("out.json");
+    run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
+    let log = node.stop();
+    let got = read_json(&out);
+    assert_eq!(got["unanswered"], json!([]), "{log}");
+    let params = Params::default();
+    for (f, scene) in frames.iter().zip(&scenes) {
+        // The pipeline on the edge map itself, not on Canny's edges of it as a photograph.
+        let m = contour_grouping::model::build_builtin("bottle", &params.model).unwrap();
+        let pipeline = contour_grouping::grouping::Pipeline::new(params.clone(), vec![m]).unwrap();
+        let result = pipeline
+            .run(
+                contour_grouping::grouping::FrameInput::EdgeMap(&scene.outlines[0]),
+                &mut contour_grouping::grouping::NoObserver,
+            )
+            .unwrap();
+        assert!(
+            check_truth(scene, &result, 0.1),
+            "the outline alone is found"
+        );
+        let (photo, _) = expected(&params, "bottle", &scene.outlines[0]);
+        assert_ne!(
+            photo.detections, result.detections,
+            "Canny on the edge map groups the same: the test could not tell the inputs apart"
+        );
+        check_markers(&got, &f.header(), &result, &style(&NodeParams::default()));
+    }
+}
+
+#[test]
 fn our_contour_array_decodes_in_rclpy_field_by_field() {
     const D: u16 = 43;
     let Some(py) = common::python("node ContourArray") else {

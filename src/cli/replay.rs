@@ -77,6 +77,10 @@ pub struct RunArgs {
     /// Largest image (width * height) decoded; bigger frames are skipped.
     #[arg(long, default_value_t = DEFAULT_FRAME_SETTINGS.limits.max_pixels)]
     pub max_pixels: u64,
+    /// The image topics carry edge-strength maps (mono8, 0..255), not photographs: threshold
+    /// them (`edges.edge_map_*`) rather than run Canny (the node's `input_is_edge_map`).
+    #[arg(long)]
+    pub edge_map_input: bool,
     /// Process every N-th image of each topic (the others are only copied), e.g. to sample a
     /// long recording.
     #[arg(long, default_value_t = 1, value_name = "N")]
@@ -276,6 +280,7 @@ pub fn replay_with(args: &RunArgs) -> anyhow::Result<ReplaySummary> {
                 line_width_px: args.line_width_px,
                 text_height_px: args.text_height_px,
             },
+            edge_map_input: args.edge_map_input,
         },
         every: args.every,
     };

@@ -149,6 +149,8 @@ pub fn result_channels(topics: &ResultTopics) -> [Arc<ChannelInfo>; 2] {
 pub struct FrameSettings {
     pub limits: ImageLimits,
     pub style: MarkerStyle,
+    /// The images are edge-strength maps, not photographs (the node's `input_is_edge_map`).
+    pub edge_map_input: bool,
 }
 
 /// The live node's defaults (`config/node.yaml`): 1 mm per pixel, 2 px lines, 14 px labels,
@@ -162,6 +164,7 @@ pub const DEFAULT_FRAME_SETTINGS: FrameSettings = FrameSettings {
         line_width_px: 2.0,
         text_height_px: 14.0,
     },
+    edge_map_input: false,
 };
 
 impl Default for FrameSettings {
@@ -248,8 +251,13 @@ pub fn process_frame_observed(
 ) -> std::result::Result<FrameOutput, Skip> {
     let (header, gray) = decode_frame(message, settings.limits)?;
     observer.set_stamp(header.stamp.as_nanos());
+    let input = if settings.edge_map_input {
+        FrameInput::EdgeMap(&gray)
+    } else {
+        FrameInput::Image(&gray)
+    };
     let result = pipeline
-        .run(FrameInput::Image(&gray), observer)
+        .run(input, observer)
         .map_err(|e| Skip::new("pipeline error", e))?;
     let contours = ContourArray::from_result(&header, &result);
     let markers = interfaces::frame_markers(&header, &result, &settings.style);
@@ -305,6 +313,66 @@ mod tests {
         assert_eq!(one[0].markers, "/contour_grouping/markers");
         let two = result_topics(&["/a/image".into(), "/b/image".into()], "/cg/");
         assert_eq!(two[1].contours, "/cg/b/image/contours");
+    }
+
+    /// A frame that is an edge map (the object's outline, one pixel wide) is thresholded
+    /// with `edge_map_input`: the results are the pipeline's on that edge map, not on Canny's
+    /// edges of it as a photograph.
+    #[test]
+    fn edge_map_frames_are_thresholded_not_cannied() {
+        use crate::synth::{Placement, SceneSpec, render};
+        let scene = render(&SceneSpec {
+            width: 240,
+            height: 200,
+            objects: vec![Placement {
+                shape: "bottle".into(),
+                center: [120.0, 100.0],
+                height: 150.0,
+                rotation: 0.0,
+            }],
+            seed: 5,
+            ..SceneSpec::default()
+        })
+        .unwrap();
+        let edges = &scene.outlines[0];
+        let header = Header {
+            frame_id: "camera".into(),
+            ..Header::default()
+        };
+        let message = RawMessage {
+            channel: result_channel::<Image>("/camera/edges"),
+            sequence: 0,
+            log_time: 0,
+            publish_time: 0,
+            data: interfaces::to_cdr(&interfaces::gray_to_image(&header, edges)).unwrap(),
+        };
+        let params = crate::Params::default();
+        let model = crate::model::build_builtin("bottle", &params.model).unwrap();
+        let pipeline = Pipeline::new(params, vec![model]).unwrap();
+        let settings = FrameSettings {
+            edge_map_input: true,
+            ..FrameSettings::default()
+        };
+        let as_map = process_frame(&pipeline, &message, &settings).unwrap();
+        let want = pipeline
+            .run(FrameInput::EdgeMap(edges), &mut NoObserver)
+            .unwrap();
+        assert!(!want.detections.is_empty(), "the outline is found");
+        // The detections as recorded (the processing time aside).
+        let recorded = |cdr: &[u8]| {
+            interfaces::from_cdr::<ContourArray>(cdr)
+                .unwrap()
+                .detections
+        };
+        let want_msg = ContourArray::from_result(&header, &want);
+        assert_eq!(recorded(&as_map.contours), want_msg.detections);
+        assert_eq!(as_map.detections, want.detections.len());
+        let as_photo = process_frame(&pipeline, &message, &FrameSettings::default()).unwrap();
+        assert_ne!(
+            recorded(&as_photo.contours),
+            want_msg.detections,
+            "Canny on the edge map groups the same"
+        );
     }
 
     #[test]

@@ -23,6 +23,10 @@ pub struct NodeParams {
     pub compressed_topic: String,
     /// Subscribe to `compressed_topic` as well.
     pub use_compressed: bool,
+    /// The image topics carry edge-strength maps (mono8, 0..255: another node's edge
+    /// detector, e.g. a learned one), not photographs: the front end thresholds them
+    /// (`edges.edge_map_*`) rather than running Canny.
+    pub input_is_edge_map: bool,
     /// Shape models: built-in silhouette names (`bottle`, `mug`, `swan`, `apple`) or model
     /// JSON files (`contour_grouping model` writes them).
     pub models: Vec<String>,
@@ -56,6 +60,7 @@ impl Default for NodeParams {
             image_topic: "image".into(),
             compressed_topic: "image/compressed".into(),
             use_compressed: false,
+            input_is_edge_map: false,
             models: vec!["bottle".into()],
             enable_debug_image: false,
             publish_particles: true,
