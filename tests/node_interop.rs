@@ -214,14 +214,8 @@ fn edge_map_images_are_thresholded_when_input_is_edge_map() {
     let params = Params::default();
     for (f, scene) in frames.iter().zip(&scenes) {
         // The pipeline on the edge map itself, not on Canny's edges of it as a photograph.
-        let m = contour_grouping::model::build_builtin("bottle", &params.model).unwrap();
-        let pipeline = contour_grouping::grouping::Pipeline::new(params.clone(), vec![m]).unwrap();
-        let result = pipeline
-            .run(
-                contour_grouping::grouping::FrameInput::EdgeMap(&scene.outlines[0]),
-                &mut contour_grouping::grouping::NoObserver,
-            )
-            .unwrap();
+        let input = contour_grouping::grouping::FrameInput::EdgeMap(&scene.outlines[0]);
+        let (result, _) = expected_on(&params, "bottle", input);
         assert!(
             check_truth(scene, &result, 0.1),
             "the outline alone is found"

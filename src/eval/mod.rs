@@ -26,14 +26,6 @@ use crate::params::Params;
 pub use dataset::{Class, Dataset, EdgeSource, ImageEntry};
 pub use report::{ClassReport, EvalReport};
 
-/// The pipeline's input for an image loaded by [`ImageEntry::load_input`].
-pub fn frame_input(source: EdgeSource, loaded: &image::GrayImage) -> FrameInput<'_> {
-    match source {
-        EdgeSource::Given => FrameInput::EdgeMap(loaded),
-        EdgeSource::Canny => FrameInput::Image(loaded),
-    }
-}
-
 /// One class's model, ready to run.
 #[derive(Debug, Clone)]
 pub struct ClassModel {
@@ -159,7 +151,10 @@ fn run_image(
         .zip(pipelines)
         .map(|(m, pipeline)| {
             let start = std::time::Instant::now();
-            let result = pipeline.run(frame_input(source, &loaded), &mut NoObserver)?;
+            let result = pipeline.run(
+                FrameInput::gray(&loaded, source == EdgeSource::Given),
+                &mut NoObserver,
+            )?;
             Ok(PairResult {
                 image: index,
                 class: m.class,

@@ -209,7 +209,8 @@ impl ImageCache<'_> {
     fn segments(&mut self, dataset: &Dataset, image: usize) -> Result<&[[i64; 2]]> {
         if !self.segments.contains_key(&image) {
             let loaded = dataset.images[image].load_input(self.source)?;
-            let input = super::frame_input(self.source, &loaded);
+            let edge_map = self.source == super::EdgeSource::Given;
+            let input = crate::grouping::FrameInput::gray(&loaded, edge_map);
             let (_, segs) = crate::grouping::front_end(input, self.params)?;
             self.segments.insert(image, rasterise(&segs));
         }

@@ -43,7 +43,17 @@ pub enum FrameInput<'a> {
     },
 }
 
-impl FrameInput<'_> {
+impl<'a> FrameInput<'a> {
+    /// One gray frame: an edge-strength map when `edge_map` (thresholded), else a
+    /// photograph (Canny). The node, `replay` and `eval` choose by it.
+    pub fn gray(gray: &'a GrayImage, edge_map: bool) -> Self {
+        if edge_map {
+            FrameInput::EdgeMap(gray)
+        } else {
+            FrameInput::Image(gray)
+        }
+    }
+
     /// Width and height of the frame; an error if image and edge map differ in size.
     pub fn dimensions(&self) -> Result<(u32, u32)> {
         match self {

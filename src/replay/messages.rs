@@ -251,13 +251,8 @@ pub fn process_frame_observed(
 ) -> std::result::Result<FrameOutput, Skip> {
     let (header, gray) = decode_frame(message, settings.limits)?;
     observer.set_stamp(header.stamp.as_nanos());
-    let input = if settings.edge_map_input {
-        FrameInput::EdgeMap(&gray)
-    } else {
-        FrameInput::Image(&gray)
-    };
     let result = pipeline
-        .run(input, observer)
+        .run(FrameInput::gray(&gray, settings.edge_map_input), observer)
         .map_err(|e| Skip::new("pipeline error", e))?;
     let contours = ContourArray::from_result(&header, &result);
     let markers = interfaces::frame_markers(&header, &result, &settings.style);

@@ -183,12 +183,10 @@ pub(super) fn run(
         observer.set_stamp(header.stamp.as_nanos());
         // A panic inside the engine is counted like an error and the node keeps serving.
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let input = if cfg.node.input_is_edge_map {
-                FrameInput::EdgeMap(&gray)
-            } else {
-                FrameInput::Image(&gray)
-            };
-            pipeline.run(input, &mut observer)
+            pipeline.run(
+                FrameInput::gray(&gray, cfg.node.input_is_edge_map),
+                &mut observer,
+            )
         }));
         let result = match run {
             Ok(Ok(r)) => r,

@@ -282,10 +282,15 @@ impl Observer for Heads {
 
 /// What the node computes for `gray` with `params` and the built-in `model`.
 pub fn expected(params: &Params, model: &str, gray: &image::GrayImage) -> (FrameResult, usize) {
+    expected_on(params, model, FrameInput::Image(gray))
+}
+
+/// [`expected`] on any input (an edge map for the node's `input_is_edge_map`).
+pub fn expected_on(params: &Params, model: &str, input: FrameInput<'_>) -> (FrameResult, usize) {
     let m = build_builtin(model, &params.model).unwrap();
     let pipeline = Pipeline::new(params.clone(), vec![m]).unwrap();
     let mut heads = Heads::default();
-    let r = pipeline.run(FrameInput::Image(gray), &mut heads).unwrap();
+    let r = pipeline.run(input, &mut heads).unwrap();
     (r, heads.0.values().map(Vec::len).sum())
 }
 
