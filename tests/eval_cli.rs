@@ -1,5 +1,6 @@
 //! `contour_grouping eval` end to end on a small slice of ETHZ: the results do not depend on
-//! `--jobs`, the floor check fails with a clear message, bad input is named.
+//! `--jobs`, the floor check fails with a clear message, bad input is named; and on a
+//! synthetic set, an image that cannot be read is skipped and named, not fatal.
 
 mod common;
 
@@ -145,5 +146,106 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
     assert!(
         table.contains("Boundary recall bound") && table.contains(&format!("swans {bound:.3}")),
         "{table}"
+    );
+}
+
+/// A dataset in which one image has lost its edge map: `eval` skips and names it, its bottle
+/// counts as missed, the results are written; `--strict` then fails, naming it. Synthetic
+/// scenes, so this runs without ETHZ.
+#[test]
+fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
+    use contour_grouping::synth::{Placement, SceneSpec, render};
+    let root = common::tempdir();
+    let scene = render(&SceneSpec {
+        width: 200,
+        height: 200,
+        objects: vec![Placement {
+            shape: "bottle".into(),
+            center: [100.0, 100.0],
+            height: 150.0,
+            rotation: 0.0,
+        }],
+        seed: 5,
+        ..SceneSpec::default()
+    })
+    .unwrap();
+    std::fs::create_dir_all(root.path().join("models")).unwrap();
+    scene.masks[0]
+        .save(root.path().join("models/bottle.tif"))
+        .unwrap();
+    let b = scene.truth.objects[0].bbox;
+    let gt = format!("{} {} {} {}\n", b[0], b[1], b[2], b[3]);
+    for (folder, class, stems) in [
+        ("Applelogos", "applelogos", &["good"][..]),
+        ("Bottles", "bottles", &["good", "lost"][..]),
+        ("Giraffes", "giraffes", &["good"][..]),
+        ("Mugs", "mugs", &["good"][..]),
+        ("Swans", "swans", &["good"][..]),
+    ] {
+        let dir = root.path().join(folder);
+        std::fs::create_dir_all(&dir).unwrap();
+        for stem in stems {
+            scene.image.save(dir.join(format!("{stem}.jpg"))).unwrap();
+            std::fs::write(dir.join(format!("{stem}_{class}.groundtruth")), &gt).unwrap();
+            if *stem != "lost" {
+                scene
+                    .outline()
+                    .save(dir.join(format!("{stem}_edges.tif")))
+                    .unwrap();
+            }
+        }
+    }
+    let results = root.path().join("results.json");
+    let args = [
+        "--dataset",
+        root.path().to_str().unwrap(),
+        "--classes",
+        "bottles",
+        "--jobs",
+        "1",
+        "--out",
+        results.to_str().unwrap(),
+    ];
+    let out = eval(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("lost_edges.tif"), "the skip is logged: {err}");
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("1 image(s) SKIPPED"), "{table}");
+    assert!(
+        table.contains("- Bottles/lost: ") && table.contains("missing"),
+        "{table}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&results).unwrap()).unwrap();
+    assert_eq!(v["images"], 5, "the skipped image is out of the FPPI count");
+    assert_eq!(v["skipped"][0]["image"], "Bottles/lost");
+    assert_eq!(v["skipped"][0]["missed_instances"], 1);
+    let bottles = &v["classes"][0];
+    assert_eq!(
+        bottles["instances"], 2,
+        "the lost image's bottle still counts"
+    );
+    assert_eq!(
+        bottles["dr_at_0_4_fppi"], 0.5,
+        "the good bottle is found: {bottles}"
+    );
+
+    std::fs::remove_file(&results).unwrap();
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    let out = eval(&strict);
+    assert!(
+        !out.status.success(),
+        "--strict passed with a skipped image"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("1 image(s) could not be evaluated") && err.contains("Bottles/lost"),
+        "{err}"
+    );
+    assert!(
+        results.is_file(),
+        "--strict writes the results before failing"
     );
 }

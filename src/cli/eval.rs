@@ -30,6 +30,11 @@ pub struct EvalArgs {
     /// Fail (exit 1) if the mean detection rate at 0.4 FPPI (IoU 0.5) is below this.
     #[arg(long, value_name = "X")]
     min_mean_dr: Option<f64>,
+    /// Fail (exit 1, after writing the results) if any image could not be evaluated. Without
+    /// it such images are skipped, named in the table and the results, and their instances
+    /// count as missed.
+    #[arg(long)]
+    strict: bool,
     /// Where the front end's edges come from: the dataset's edge maps (`given`, the
     /// benchmark's protocol: ETHZ's Berkeley `*_edges.tif`), or Canny on the photographs
     /// (`canny`, as the node runs on camera images; `edges.canny_*` parameters).
@@ -66,6 +71,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             f.display()
         );
     }
+    for s in &dataset.set_aside {
+        tracing::warn!("{}: set aside, not evaluated: {}", s.image, s.error);
+    }
     if let Some(n) = args.images_per_class {
         if n == 0 {
             bail!("--images-per-class must be at least 1");
@@ -96,12 +104,25 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let bar = indicatif::ProgressBar::new(dataset.images.len() as u64);
     let start = std::time::Instant::now();
     let source = eval::EdgeSource::from(args.edges);
-    let pairs = eval::run_all(&dataset, &models, &params, source, jobs, &|done, _| {
+    let run = eval::run_all(&dataset, &models, &params, source, jobs, &|done, _| {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let report = eval::report::evaluate(&dataset, &pairs, &classes, &params, source)?;
+    if run.skipped.len() == dataset.images.len() {
+        let first = run.skipped.first().map_or_else(
+            || {
+                dataset
+                    .set_aside
+                    .first()
+                    .map(|s| (s.image.clone(), s.error.clone()))
+            },
+            |(i, e)| Some((dataset.images[*i].id(), e.clone())),
+        );
+        let (image, error) = first.unwrap_or_default();
+        bail!("no image could be evaluated; the first, {image}: {error}");
+    }
+    let report = eval::report::evaluate(&dataset, &run, &classes, &params, source)?;
     // The results file first, then the printout, then the floor's verdict: a reader of
     // stdout that stops early (`| head`) loses neither the file nor a failed floor.
     if let Some(path) = &args.out {
@@ -127,6 +148,14 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         bail!(
             "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
              (the floor in tests/ethz_floor.json)"
+        );
+    }
+    if args.strict && !report.skipped.is_empty() {
+        bail!(
+            "{} image(s) could not be evaluated (--strict), the first {}: {}",
+            report.skipped.len(),
+            report.skipped[0].image,
+            report.skipped[0].error
         );
     }
     printed

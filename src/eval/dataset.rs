@@ -164,6 +164,17 @@ pub struct MatchedOutlines {
     pub unreadable: Vec<String>,
 }
 
+/// An image set aside when the dataset is read: its ground truth or its header could not
+/// be read, so it is not evaluated and its instances are not counted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetAside {
+    pub class: Class,
+    /// `Class/name`.
+    pub image: String,
+    /// What is wrong, naming the file.
+    pub error: String,
+}
+
 /// The dataset: every image of every class folder, sorted by class then name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dataset {
@@ -172,24 +183,28 @@ pub struct Dataset {
     /// Outline files whose name belongs to no image of their folder: left out of the
     /// boundary measure, not fatal (the detection rates do not need them; `eval` warns).
     pub stray_outlines: Vec<PathBuf>,
+    /// Images whose ground truth or JPEG header could not be read: one bad file does not
+    /// stop the evaluation of the rest (`eval` names them in its table and results).
+    pub set_aside: Vec<SetAside>,
 }
 
 impl Dataset {
     /// Reads the layout under `root`: lists the class folders, parses every `.groundtruth`,
-    /// reads each image's size, and assigns the outline files to their images. Errors name the
-    /// file at fault.
+    /// reads each image's size, and assigns the outline files to their images. A class
+    /// folder that cannot be listed or holds no image is an error; an image whose ground
+    /// truth or header cannot be read is set aside ([`Dataset::set_aside`]). Errors name the
+    /// file at fault. Edge maps are read (and found missing) only when an image is run.
     pub fn open(root: &Path) -> Result<Dataset> {
-        let (mut images, mut stray_outlines) = (Vec::new(), Vec::new());
-        for class in Class::ALL {
-            let (entries, strays) = read_class(root, class)?;
-            images.extend(entries);
-            stray_outlines.extend(strays);
-        }
-        Ok(Dataset {
+        let mut set = Dataset {
             root: root.to_path_buf(),
-            images,
-            stray_outlines,
-        })
+            images: Vec::new(),
+            stray_outlines: Vec::new(),
+            set_aside: Vec::new(),
+        };
+        for class in Class::ALL {
+            read_class(root, class, &mut set)?;
+        }
+        Ok(set)
     }
 
     /// Path of the class's hand drawing.
@@ -206,14 +221,28 @@ impl Dataset {
             .sum()
     }
 
-    /// Keeps only the first `n` images (by name) of each class, for quick tuning runs.
+    /// Keeps only the first `n` images (by name) of each class, for quick tuning runs
+    /// (set-aside images are among those counted: the same names as a clean copy keeps).
     pub fn truncate_per_class(&mut self, n: usize) {
+        let mut ids: Vec<(Class, String)> = self
+            .images
+            .iter()
+            .map(|i| (i.class, i.id()))
+            .chain(self.set_aside.iter().map(|s| (s.class, s.image.clone())))
+            .collect();
+        ids.sort();
         let mut seen = BTreeMap::new();
-        self.images.retain(|i| {
-            let k = seen.entry(i.class).or_insert(0usize);
-            *k += 1;
-            *k <= n
-        });
+        let kept: std::collections::BTreeSet<String> = ids
+            .into_iter()
+            .filter(|(class, _)| {
+                let k = seen.entry(*class).or_insert(0usize);
+                *k += 1;
+                *k <= n
+            })
+            .map(|(_, id)| id)
+            .collect();
+        self.images.retain(|i| kept.contains(&i.id()));
+        self.set_aside.retain(|s| kept.contains(&s.image));
     }
 }
 
@@ -230,14 +259,22 @@ fn list_dir(dir: &Path) -> Result<Vec<String>> {
     Ok(names)
 }
 
-/// The images of one class folder, and the outline files that belong to none of them.
-fn read_class(root: &Path, class: Class) -> Result<(Vec<ImageEntry>, Vec<PathBuf>)> {
+/// The stem of a photograph's file name: `.jpg` or `.jpeg`, in either case.
+fn photo_stem(file: &str) -> Option<&str> {
+    let (stem, ext) = file.rsplit_once('.')?;
+    (ext.eq_ignore_ascii_case("jpg") || ext.eq_ignore_ascii_case("jpeg")).then_some(stem)
+}
+
+/// The images of one class folder into `set`, with the outline files that belong to none of
+/// them and the images that cannot be read.
+fn read_class(root: &Path, class: Class, set: &mut Dataset) -> Result<()> {
     let dir = root.join(class.dir());
     let files = list_dir(&dir)?;
-    let stems: Vec<&str> = files
+    let photos: Vec<(&str, &String)> = files
         .iter()
-        .filter_map(|f| f.strip_suffix(".jpg"))
+        .filter_map(|f| Some((photo_stem(f)?, f)))
         .collect();
+    let stems: Vec<&str> = photos.iter().map(|(s, _)| *s).collect();
     if stems.is_empty() {
         return Err(Error::input(
             dir.display().to_string(),
@@ -245,7 +282,6 @@ fn read_class(root: &Path, class: Class) -> Result<(Vec<ImageEntry>, Vec<PathBuf
         ));
     }
     let mut outlines: BTreeMap<&str, Vec<PathBuf>> = BTreeMap::new();
-    let mut strays = Vec::new();
     let pgm_suffix = format!("_{}_outlines.pgm", class.name());
     for f in &files {
         let stem = match class.outline_kind() {
@@ -255,23 +291,30 @@ fn read_class(root: &Path, class: Class) -> Result<(Vec<ImageEntry>, Vec<PathBuf
         let Some(stem) = stem else { continue };
         match owner_of(stem, &stems) {
             Some(owner) => outlines.entry(owner).or_default().push(dir.join(f)),
-            None => strays.push(dir.join(f)),
+            None => set.stray_outlines.push(dir.join(f)),
         }
     }
-    let mut entries = Vec::with_capacity(stems.len());
-    for stem in &stems {
-        let image_path = dir.join(format!("{stem}.jpg"));
+    for (stem, file) in photos {
+        let image_path = dir.join(file);
         let edges_path = dir.join(format!("{stem}_edges.tif"));
         let groundtruth_path = dir.join(format!("{stem}_{}.groundtruth", class.name()));
-        if !edges_path.is_file() {
-            return Err(Error::input(edges_path.display().to_string(), "missing"));
-        }
-        let (width, height) = image::image_dimensions(&image_path)
-            .map_err(|e| Error::image(image_path.display().to_string(), e))?;
-        let text = std::fs::read_to_string(&groundtruth_path)
-            .map_err(|e| Error::io(&groundtruth_path, e))?;
-        let boxes = parse_groundtruth(&text, &groundtruth_path.display().to_string())?;
-        entries.push(ImageEntry {
+        let header = image::image_dimensions(&image_path)
+            .map_err(|e| Error::image(image_path.display().to_string(), e));
+        let boxes = std::fs::read_to_string(&groundtruth_path)
+            .map_err(|e| Error::io(&groundtruth_path, e))
+            .and_then(|text| parse_groundtruth(&text, &groundtruth_path.display().to_string()));
+        let ((width, height), boxes) = match header.and_then(|size| Ok((size, boxes?))) {
+            Ok(read) => read,
+            Err(e) => {
+                set.set_aside.push(SetAside {
+                    class,
+                    image: format!("{}/{stem}", class.dir()),
+                    error: e.to_string(),
+                });
+                continue;
+            }
+        };
+        set.images.push(ImageEntry {
             class,
             name: stem.to_string(),
             image_path,
@@ -283,7 +326,7 @@ fn read_class(root: &Path, class: Class) -> Result<(Vec<ImageEntry>, Vec<PathBuf
             outline_files: outlines.remove(stem).unwrap_or_default(),
         });
     }
-    Ok((entries, strays))
+    Ok(())
 }
 
 /// The image an outline file stem belongs to: the stem itself, or the stem with trailing
@@ -346,8 +389,14 @@ impl ImageEntry {
         }
     }
 
-    /// Loads the edge map (`*_edges.tif`, 8-bit gray).
+    /// Loads the edge map (`*_edges.tif`, 8-bit gray, at the image's size).
     pub fn load_edges(&self) -> Result<GrayImage> {
+        if !self.edges_path.is_file() {
+            return Err(Error::input(
+                self.edges_path.display().to_string(),
+                "missing",
+            ));
+        }
         load_gray_sized(&self.edges_path, self.width, self.height)
     }
 
@@ -498,7 +547,7 @@ mod tests {
     }
 
     #[test]
-    fn an_outline_file_of_no_image_is_set_aside_and_a_missing_edge_map_is_an_error() {
+    fn stray_outlines_missing_edge_maps_and_bad_ground_truth_are_named_not_fatal() {
         let root = tempfile::tempdir().unwrap();
         let write_image = |class: Class, stem: &str| {
             let dir = root.path().join(class.dir());
@@ -537,13 +586,54 @@ mod tests {
             "{:?}",
             read.unreadable
         );
-        // An image without its edge map is an error that names the file.
+        // An image without its edge map is read; loading its edge map is an error that
+        // names the file (`eval` skips that image, not the whole set).
         std::fs::remove_file(mugs.join("one_edges.tif")).unwrap();
-        let err = Dataset::open(root.path()).unwrap_err().to_string();
+        let set = Dataset::open(root.path()).unwrap();
+        let mug = set.images.iter().find(|i| i.class == Class::Mugs).unwrap();
+        let err = mug.load_edges().unwrap_err().to_string();
         assert!(
             err.contains("one_edges.tif") && err.contains("missing"),
             "{err}"
         );
+        // Photographs named `.JPG` or `.jpeg` are images too; one whose ground truth does
+        // not parse, or has none, is set aside with the file named, and the others stay.
+        let swans = root.path().join("Swans");
+        let gray = image::GrayImage::new(40, 30);
+        gray.save_with_format(swans.join("upper.JPG"), image::ImageFormat::Jpeg)
+            .unwrap();
+        std::fs::write(swans.join("upper_swans.groundtruth"), "1 2 30 20\n").unwrap();
+        gray.save_with_format(swans.join("bad.jpeg"), image::ImageFormat::Jpeg)
+            .unwrap();
+        std::fs::write(swans.join("bad_swans.groundtruth"), "1 2 30\n").unwrap();
+        gray.save_with_format(swans.join("bare.jpg"), image::ImageFormat::Jpeg)
+            .unwrap();
+        let set = Dataset::open(root.path()).unwrap();
+        let swan_ids: Vec<String> = set
+            .images
+            .iter()
+            .filter(|i| i.class == Class::Swans)
+            .map(|i| i.id())
+            .collect();
+        assert_eq!(swan_ids, ["Swans/one", "Swans/upper"]);
+        assert_eq!(set.images.len(), 6);
+        let aside: Vec<(&str, &str)> = set
+            .set_aside
+            .iter()
+            .map(|s| (s.image.as_str(), s.error.as_str()))
+            .collect();
+        assert_eq!(aside.len(), 2, "{aside:?}");
+        assert_eq!(aside[0].0, "Swans/bad");
+        assert!(aside[0].1.contains("bad_swans.groundtruth"), "{aside:?}");
+        assert!(aside[0].1.contains("expected 4"), "{aside:?}");
+        assert_eq!(aside[1].0, "Swans/bare");
+        assert!(aside[1].1.contains("bare_swans.groundtruth"), "{aside:?}");
+        // Quick runs keep the first images by name, set-aside ones among them.
+        let mut first = set.clone();
+        first.truncate_per_class(1);
+        assert_eq!(first.images.len(), 4);
+        assert_eq!(first.set_aside.len(), 1);
+        assert_eq!(first.set_aside[0].image, "Swans/bad");
     }
 
     #[test]

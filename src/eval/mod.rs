@@ -16,14 +16,14 @@ pub mod report;
 mod thin;
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::error::{Error, Result};
 use crate::grouping::{Detection, FrameInput, NoObserver, Pipeline};
 use crate::model::ShapeModel;
 use crate::params::Params;
 
-pub use dataset::{Class, Dataset, EdgeSource, ImageEntry};
+pub use dataset::{Class, Dataset, EdgeSource, ImageEntry, SetAside};
 pub use report::{ClassReport, EvalReport};
 
 /// One class's model, ready to run.
@@ -47,6 +47,16 @@ pub struct PairResult {
     pub front_end_ms: f64,
     /// And the detector's stages after it.
     pub stages: crate::grouping::StageTimes,
+}
+
+/// What [`run_all`] returns: the pairs of the images it could run, and the images it could
+/// not (an edge map missing, unreadable or of another size than its image; a pipeline
+/// error), each with its error. One bad image does not cost the rest of the run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EvalRun {
+    pub pairs: Vec<PairResult>,
+    /// `(index into Dataset::images, error)`, in image order.
+    pub skipped: Vec<(usize, String)>,
 }
 
 /// Builds each class's model from its hand drawing (`models/<class>.tif`, a 1-bit line
@@ -74,9 +84,9 @@ pub fn build_models(
 ///
 /// Work is handed out image by image (the edge map is read once and all models run on it);
 /// results are stored by image index, so they do not depend on `jobs` or on scheduling.
-/// `progress(done, total)` is called after each image. After an error no new image is
-/// started, and the first error in image order is returned; a panic in the pipeline becomes
-/// an error naming the image.
+/// `progress(done, total)` is called after each image. An image whose input cannot be read
+/// or whose run fails (a panic in the pipeline included) is skipped with its error, which
+/// is also logged; the run goes on with the next.
 pub fn run_all(
     dataset: &Dataset,
     models: &[ClassModel],
@@ -84,7 +94,7 @@ pub fn run_all(
     source: EdgeSource,
     jobs: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Vec<PairResult>> {
+) -> Result<EvalRun> {
     let pipelines = models
         .iter()
         .map(|m| Pipeline::new(params.clone(), vec![m.model.clone()]))
@@ -92,7 +102,6 @@ pub fn run_all(
     let total = dataset.images.len();
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let failed = AtomicBool::new(false);
     let slots: Mutex<Vec<Option<Result<Vec<PairResult>>>>> =
         Mutex::new((0..total).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -100,7 +109,7 @@ pub fn run_all(
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= total || failed.load(Ordering::Relaxed) {
+                    if i >= total {
                         break;
                     }
                     let run = || run_image(dataset, i, models, &pipelines, source);
@@ -116,7 +125,9 @@ pub fn run_all(
                                 format!("the pipeline panicked: {why}"),
                             ))
                         });
-                    failed.fetch_or(result.is_err(), Ordering::Relaxed);
+                    if let Err(e) = &result {
+                        tracing::warn!("skipped: {e}");
+                    }
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
@@ -124,18 +135,19 @@ pub fn run_all(
         }
     });
     let slots = slots.into_inner().unwrap_or_else(|e| e.into_inner());
-    let mut pairs = Vec::with_capacity(total * models.len());
-    let mut skipped = None;
+    let mut run = EvalRun {
+        pairs: Vec::with_capacity(total * models.len()),
+        skipped: Vec::new(),
+    };
     for (i, slot) in slots.into_iter().enumerate() {
         match slot {
-            Some(result) => pairs.extend(result?),
-            None => skipped = skipped.or(Some(i)),
+            Some(Ok(pairs)) => run.pairs.extend(pairs),
+            Some(Err(e)) => run.skipped.push((i, e.to_string())),
+            // Every index below `total` is handed out once, and its worker stores a result.
+            None => return Err(Error::input(dataset.images[i].id(), "was not processed")),
         }
     }
-    if let Some(i) = skipped {
-        return Err(Error::input(dataset.images[i].id(), "was not processed"));
-    }
-    Ok(pairs)
+    Ok(run)
 }
 
 fn run_image(
@@ -151,10 +163,12 @@ fn run_image(
         .zip(pipelines)
         .map(|(m, pipeline)| {
             let start = std::time::Instant::now();
-            let result = pipeline.run(
-                FrameInput::gray(&loaded, source == EdgeSource::Given),
-                &mut NoObserver,
-            )?;
+            let result = pipeline
+                .run(
+                    FrameInput::gray(&loaded, source == EdgeSource::Given),
+                    &mut NoObserver,
+                )
+                .map_err(|e| Error::input(dataset.images[index].id(), e))?;
             Ok(PairResult {
                 image: index,
                 class: m.class,
@@ -170,14 +184,11 @@ fn run_image(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::{Placement, SceneSpec, render};
+    use crate::synth::{Placement, Scene, SceneSpec, render};
 
-    /// A dataset of one synthetic bottle per class folder whose shipped edge maps are blank:
-    /// the given edges find nothing there, Canny on the photographs finds each bottle.
-    #[test]
-    fn canny_runs_on_the_photographs_and_given_edges_on_the_edge_maps() {
-        let root = tempfile::tempdir().unwrap();
-        let scene = render(&SceneSpec {
+    /// One synthetic bottle on a 200 x 200 image.
+    fn bottle_scene() -> Scene {
+        render(&SceneSpec {
             width: 200,
             height: 200,
             objects: vec![Placement {
@@ -189,34 +200,61 @@ mod tests {
             seed: 3,
             ..SceneSpec::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    /// Writes image `stem` of `class` under `root`: the scene's photograph, `edges` as its
+    /// edge map (none: no edge map file), and the scene's object box as its ground truth.
+    fn write_image(
+        root: &std::path::Path,
+        class: Class,
+        stem: &str,
+        scene: &Scene,
+        edges: Option<&image::GrayImage>,
+    ) {
+        let dir = root.join(class.dir());
+        std::fs::create_dir_all(&dir).unwrap();
+        scene.image.save(dir.join(format!("{stem}.jpg"))).unwrap();
+        if let Some(edges) = edges {
+            edges.save(dir.join(format!("{stem}_edges.tif"))).unwrap();
+        }
+        let b = scene.truth.objects[0].bbox;
+        let gt = format!("{} {} {} {}\n", b[0], b[1], b[2], b[3]);
+        std::fs::write(dir.join(format!("{stem}_{}.groundtruth", class.name())), gt).unwrap();
+    }
+
+    fn bottle_model(params: &Params) -> Vec<ClassModel> {
+        vec![ClassModel {
+            class: Class::Bottles,
+            model: crate::model::build_builtin("bottle", &params.model).unwrap(),
+        }]
+    }
+
+    /// A dataset of one synthetic bottle per class folder whose shipped edge maps are blank:
+    /// the given edges find nothing there, Canny on the photographs finds each bottle.
+    #[test]
+    fn canny_runs_on_the_photographs_and_given_edges_on_the_edge_maps() {
+        let root = tempfile::tempdir().unwrap();
+        let scene = bottle_scene();
         let truth = scene.truth.objects[0].bbox;
+        let blank = image::GrayImage::new(200, 200);
         for class in Class::ALL {
-            let dir = root.path().join(class.dir());
-            std::fs::create_dir_all(&dir).unwrap();
-            scene.image.save(dir.join("one.jpg")).unwrap();
-            image::GrayImage::new(200, 200)
-                .save(dir.join("one_edges.tif"))
-                .unwrap();
-            let gt = format!("{} {} {} {}\n", truth[0], truth[1], truth[2], truth[3]);
-            std::fs::write(dir.join(format!("one_{}.groundtruth", class.name())), gt).unwrap();
+            write_image(root.path(), class, "one", &scene, Some(&blank));
         }
         let dataset = Dataset::open(root.path()).unwrap();
         let params = Params::default();
-        let models = vec![ClassModel {
-            class: Class::Bottles,
-            model: crate::model::build_builtin("bottle", &params.model).unwrap(),
-        }];
+        let models = bottle_model(&params);
         let run = |source| run_all(&dataset, &models, &params, source, 1, &|_, _| {}).unwrap();
         let given = run(EdgeSource::Given);
-        assert_eq!(given.len(), 5);
+        assert!(given.skipped.is_empty(), "{:?}", given.skipped);
+        assert_eq!(given.pairs.len(), 5);
         assert!(
-            given.iter().all(|p| p.detections.is_empty()),
+            given.pairs.iter().all(|p| p.detections.is_empty()),
             "blank edge maps"
         );
         let canny = run(EdgeSource::Canny);
-        assert_eq!(canny.len(), 5);
-        for pair in &canny {
+        assert_eq!(canny.pairs.len(), 5);
+        for pair in &canny.pairs {
             let best = pair.detections.first().expect("Canny finds the bottle");
             assert!(
                 crate::grouping::nms::iou(&best.bbox, &truth) > 0.7,
@@ -235,5 +273,81 @@ mod tests {
         assert_eq!(report.edges, EdgeSource::Canny);
         assert_eq!(report.classes[0].dr_at_0_4_fppi, 1.0);
         assert!(report.table().contains("edges: Canny on the photographs"));
+        assert!(report.skipped.is_empty() && !report.table().contains("SKIPPED"));
+    }
+
+    /// One bad file costs its image, not the run: an image without its edge map, one whose
+    /// edge map is of another size, and one whose ground truth does not parse are skipped
+    /// and named; the first two's bottles count as missed and they leave the FPPI count.
+    #[test]
+    fn bad_images_are_skipped_named_and_their_instances_count_as_missed() {
+        let root = tempfile::tempdir().unwrap();
+        let scene = bottle_scene();
+        let outline = scene.outline();
+        for class in Class::ALL {
+            write_image(root.path(), class, "good", &scene, Some(&outline));
+        }
+        write_image(root.path(), Class::Bottles, "lost", &scene, None);
+        let small = image::GrayImage::new(100, 100);
+        write_image(root.path(), Class::Bottles, "small", &scene, Some(&small));
+        write_image(root.path(), Class::Mugs, "torn", &scene, Some(&outline));
+        std::fs::write(root.path().join("Mugs/torn_mugs.groundtruth"), "1 2 x 4\n").unwrap();
+
+        let dataset = Dataset::open(root.path()).unwrap();
+        assert_eq!(dataset.images.len(), 7);
+        let params = Params::default();
+        let models = bottle_model(&params);
+        let run = run_all(&dataset, &models, &params, EdgeSource::Given, 2, &|_, _| {}).unwrap();
+        let skipped: Vec<(String, &str)> = run
+            .skipped
+            .iter()
+            .map(|(i, e)| (dataset.images[*i].id(), e.as_str()))
+            .collect();
+        assert_eq!(skipped.len(), 2, "{skipped:?}");
+        assert_eq!(skipped[0].0, "Bottles/lost");
+        assert!(skipped[0].1.contains("lost_edges.tif") && skipped[0].1.contains("missing"));
+        assert_eq!(skipped[1].0, "Bottles/small");
+        assert!(skipped[1].1.contains("is 100x100 but its image is 200x200"));
+        assert_eq!(run.pairs.len(), 5, "the five good images ran");
+        assert!(run.pairs.iter().all(|p| !p.detections.is_empty()));
+
+        let report = report::evaluate(
+            &dataset,
+            &run,
+            &[Class::Bottles],
+            &params,
+            EdgeSource::Given,
+        )
+        .unwrap();
+        assert_eq!(
+            report.images, 5,
+            "the FPPI count leaves the skipped images out"
+        );
+        let bottles = &report.classes[0];
+        assert_eq!(
+            bottles.instances, 3,
+            "the skipped images' bottles still count"
+        );
+        assert!((bottles.dr_at_0_4_fppi - 1.0 / 3.0).abs() < 1e-12);
+        let named: Vec<(&str, Option<usize>)> = report
+            .skipped
+            .iter()
+            .map(|s| (s.image.as_str(), s.missed_instances))
+            .collect();
+        assert_eq!(
+            named,
+            [
+                ("Bottles/lost", Some(1)),
+                ("Bottles/small", Some(1)),
+                ("Mugs/torn", None)
+            ]
+        );
+        let table = report.table();
+        assert!(table.contains("3 image(s) SKIPPED"), "{table}");
+        assert!(
+            table.contains("2 instance(s) of theirs count as missed"),
+            "{table}"
+        );
+        assert!(table.contains("- Mugs/torn: ") && table.contains("`x` is not a number"));
     }
 }

@@ -11,12 +11,12 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::PairResult;
 use super::dataset::{Class, Dataset, MatchedOutlines};
 use super::metrics::{
     BoundaryScore, Box4, FPPI_POINTS, IOU_LOOSE, IOU_PASCAL, Scored, boundary_score,
     boundary_tolerance, iou, match_detections, median_p95, rasterise,
 };
+use super::{EvalRun, PairResult};
 use crate::error::Result;
 use crate::params::Params;
 
@@ -95,14 +95,27 @@ pub struct MeanRow {
     pub front_end_recall: Option<f64>,
 }
 
+/// An image the evaluation could not use, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SkippedImage {
+    /// `Class/name`.
+    pub image: String,
+    pub error: String,
+    /// Its ground-truth instances, which count as missed (the detection rates' denominators
+    /// keep them); `None` when its ground truth could not be read, so that none are counted.
+    pub missed_instances: Option<usize>,
+}
+
 /// The whole evaluation, as written to `--out`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EvalReport {
     pub dataset: String,
     /// Where the front end's edges came from.
     pub edges: super::EdgeSource,
-    /// Images in the set (the FPPI denominator).
+    /// Images evaluated (the FPPI denominator): those of the set less the skipped ones.
     pub images: usize,
+    /// Images that could not be evaluated (none on a clean copy of the dataset).
+    pub skipped: Vec<SkippedImage>,
     pub pairs: usize,
     pub ms_per_pair_median: f64,
     pub ms_per_pair_p95: f64,
@@ -121,16 +134,19 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-/// Scores `pairs` (from [`super::run_all`]) for `classes`. Outlines are read, and the front
+/// Scores a run (from [`super::run_all`]) for `classes`. Outlines are read, and the front
 /// end (with `params` and `source`, those of the run) is run again for its segments, only for
-/// images with a correct detection.
+/// images with a correct detection. The run's skipped images are left out of the FPPI
+/// count, and their instances count as missed.
 pub fn evaluate(
     dataset: &Dataset,
-    pairs: &[PairResult],
+    run: &EvalRun,
     classes: &[Class],
     params: &Params,
     source: super::EdgeSource,
 ) -> Result<EvalReport> {
+    let pairs = &run.pairs;
+    let evaluated = dataset.images.len() - run.skipped.len();
     let mut cache = ImageCache {
         params,
         source,
@@ -140,7 +156,7 @@ pub fn evaluate(
     let mut reports = Vec::new();
     let mut records = Vec::new();
     for &class in classes {
-        let (report, class_records) = evaluate_class(dataset, pairs, class, &mut cache)?;
+        let (report, class_records) = evaluate_class(dataset, pairs, evaluated, class, &mut cache)?;
         // A class's correct detections lie in its own images only: their segments are not
         // asked again (and a whole set's would take tens of megabytes).
         cache.segments.clear();
@@ -170,10 +186,25 @@ pub fn evaluate(
         boundary_recall: mean(reports.iter().filter_map(|r| r.boundary_recall)),
         front_end_recall: mean(reports.iter().filter_map(|r| r.front_end_recall)),
     };
+    let skipped = run
+        .skipped
+        .iter()
+        .map(|(i, error)| SkippedImage {
+            image: dataset.images[*i].id(),
+            error: error.clone(),
+            missed_instances: Some(dataset.images[*i].boxes.len()),
+        })
+        .chain(dataset.set_aside.iter().map(|s| SkippedImage {
+            image: s.image.clone(),
+            error: s.error.clone(),
+            missed_instances: None,
+        }))
+        .collect();
     Ok(EvalReport {
         dataset: dataset.root.display().to_string(),
         edges: source,
-        images: dataset.images.len(),
+        images: evaluated,
+        skipped,
         pairs: pairs.len(),
         ms_per_pair_median,
         ms_per_pair_p95,
@@ -218,13 +249,14 @@ impl ImageCache<'_> {
     }
 }
 
+/// One class's metrics; `images` is the FPPI denominator.
 fn evaluate_class(
     dataset: &Dataset,
     pairs: &[PairResult],
+    images: usize,
     class: Class,
     cache: &mut ImageCache<'_>,
 ) -> Result<(ClassReport, Vec<DetectionRecord>)> {
-    let images = dataset.images.len();
     let truth: Vec<Vec<Box4>> = dataset
         .images
         .iter()
@@ -386,6 +418,18 @@ impl EvalReport {
                 .collect::<Vec<_>>()
                 .join(", "),
         );
+        if !self.skipped.is_empty() {
+            let missed: usize = self.skipped.iter().filter_map(|s| s.missed_instances).sum();
+            let _ = writeln!(
+                t,
+                "\n{} image(s) SKIPPED, not in the FPPI count; {missed} instance(s) of theirs \
+                 count as missed (an image whose ground truth is unreadable counts none):",
+                self.skipped.len()
+            );
+            for s in &self.skipped {
+                let _ = writeln!(t, "- {}: {}", s.image, s.error);
+            }
+        }
         t
     }
 }
