@@ -150,8 +150,9 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
 }
 
 /// A dataset in which one image has lost its edge map: `eval` skips and names it, its bottle
-/// counts as missed, the results are written; `--strict` then fails, naming it. Synthetic
-/// scenes, so this runs without ETHZ.
+/// counts as missed, the results are written; `--strict` then fails, naming it. The set has
+/// no `models/`: the drawing comes from `--models`. Synthetic scenes, so this runs without
+/// ETHZ.
 #[test]
 fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
     use contour_grouping::synth::{Placement, SceneSpec, render};
@@ -169,9 +170,9 @@ fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
         ..SceneSpec::default()
     })
     .unwrap();
-    std::fs::create_dir_all(root.path().join("models")).unwrap();
+    let drawings = common::tempdir();
     scene.masks[0]
-        .save(root.path().join("models/bottle.tif"))
+        .save(drawings.path().join("bottle.tif"))
         .unwrap();
     let b = scene.truth.objects[0].bbox;
     let gt = format!("{} {} {} {}\n", b[0], b[1], b[2], b[3]);
@@ -196,7 +197,7 @@ fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
         }
     }
     let results = root.path().join("results.json");
-    let args = [
+    let mut args = vec![
         "--dataset",
         root.path().to_str().unwrap(),
         "--classes",
@@ -206,6 +207,12 @@ fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
         "--out",
         results.to_str().unwrap(),
     ];
+    // Without `--models` the dataset's own `models/` is read, and it is not there.
+    let out = eval(&args);
+    assert!(!out.status.success(), "ran without a drawing");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("models/bottle.tif"), "{err}");
+    args.extend(["--models", drawings.path().to_str().unwrap()]);
     let out = eval(&args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");

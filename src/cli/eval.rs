@@ -14,6 +14,11 @@ pub struct EvalArgs {
     /// The ETHZ Shape Classes folder (class folders and `models/`).
     #[arg(long, env = "CG_ETHZ", value_name = "DIR")]
     dataset: PathBuf,
+    /// The hand drawings to build the class models from (`applelogo.tif`, `bottle.tif`,
+    /// `giraffe.tif`, `mug.tif`, `swan.tif`; 1-bit line drawings or filled masks), when not
+    /// the dataset's own `models/`: your own drawings, or a copy of the set without them.
+    #[arg(long, value_name = "DIR")]
+    models: Option<PathBuf>,
     /// Models to run, comma-separated (default: all five). The images of every class are
     /// still searched.
     #[arg(long, value_delimiter = ',', value_name = "CLASS,...")]
@@ -65,6 +70,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let params = args.config.load()?;
     let mut dataset = Dataset::open(&args.dataset)
         .with_context(|| format!("reading the dataset at {}", args.dataset.display()))?;
+    if let Some(dir) = &args.models {
+        dataset.models_dir = dir.clone();
+    }
     for f in &dataset.stray_outlines {
         tracing::warn!(
             "{}: outline file of no image, left out of the boundary measure",

@@ -78,14 +78,14 @@ impl Class {
         }
     }
 
-    /// The hand drawing of the class, relative to the dataset root (`models/applelogo.tif`).
+    /// The file name of the class's hand drawing in the models folder (`applelogo.tif`).
     pub fn model_file(self) -> &'static str {
         match self {
-            Class::Applelogos => "models/applelogo.tif",
-            Class::Bottles => "models/bottle.tif",
-            Class::Giraffes => "models/giraffe.tif",
-            Class::Mugs => "models/mug.tif",
-            Class::Swans => "models/swan.tif",
+            Class::Applelogos => "applelogo.tif",
+            Class::Bottles => "bottle.tif",
+            Class::Giraffes => "giraffe.tif",
+            Class::Mugs => "mug.tif",
+            Class::Swans => "swan.tif",
         }
     }
 
@@ -179,6 +179,9 @@ pub struct SetAside {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dataset {
     pub root: PathBuf,
+    /// Where the hand drawings are read: `root/models` unless the user gives another folder
+    /// (`eval --models`) with the same file names.
+    pub models_dir: PathBuf,
     pub images: Vec<ImageEntry>,
     /// Outline files whose name belongs to no image of their folder: left out of the
     /// boundary measure, not fatal (the detection rates do not need them; `eval` warns).
@@ -197,6 +200,7 @@ impl Dataset {
     pub fn open(root: &Path) -> Result<Dataset> {
         let mut set = Dataset {
             root: root.to_path_buf(),
+            models_dir: root.join("models"),
             images: Vec::new(),
             stray_outlines: Vec::new(),
             set_aside: Vec::new(),
@@ -209,7 +213,7 @@ impl Dataset {
 
     /// Path of the class's hand drawing.
     pub fn model_path(&self, class: Class) -> PathBuf {
-        self.root.join(class.model_file())
+        self.models_dir.join(class.model_file())
     }
 
     /// Number of ground-truth instances of `class` over the whole set.

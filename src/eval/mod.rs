@@ -59,8 +59,9 @@ pub struct EvalRun {
     pub skipped: Vec<(usize, String)>,
 }
 
-/// Builds each class's model from its hand drawing (`models/<class>.tif`, a 1-bit line
-/// drawing) with [`crate::model::build_from_image`].
+/// Builds each class's model from its hand drawing, a 1-bit line drawing (`<class>.tif` in
+/// [`Dataset::models_dir`], the dataset's `models/` by default), with
+/// [`crate::model::build_from_image`].
 pub fn build_models(
     dataset: &Dataset,
     classes: &[Class],
