@@ -1,5 +1,6 @@
-//! The live node: subscribes to images, runs the [`Pipeline`] on a worker thread, publishes
-//! contours, markers, particles, path and (optionally) a debug image.
+//! The live node: subscribes to images, runs the [`Pipeline`](crate::grouping::Pipeline) on
+//! a worker thread, publishes contours, markers, particles, path and (optionally) a debug
+//! image.
 //!
 //! The DDS side never waits for the pipeline: the receiving tasks (tokio) put each frame in a
 //! one-frame slot, replacing (and counting as dropped) any frame the worker has not taken
