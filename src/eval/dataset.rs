@@ -269,10 +269,27 @@ fn photo_stem(file: &str) -> Option<&str> {
     (ext.eq_ignore_ascii_case("jpg") || ext.eq_ignore_ascii_case("jpeg")).then_some(stem)
 }
 
+/// The class's folder under `root`: `Applelogos`, or a folder of that name in another case
+/// (`applelogos`) when there is no exact match.
+fn class_dir(root: &Path, class: Class) -> PathBuf {
+    let exact = root.join(class.dir());
+    if exact.is_dir() {
+        return exact;
+    }
+    list_dir(root)
+        .ok()
+        .and_then(|names| {
+            names
+                .into_iter()
+                .find(|n| n.eq_ignore_ascii_case(class.dir()) && root.join(n).is_dir())
+        })
+        .map_or(exact, |n| root.join(n))
+}
+
 /// The images of one class folder into `set`, with the outline files that belong to none of
 /// them and the images that cannot be read.
 fn read_class(root: &Path, class: Class, set: &mut Dataset) -> Result<()> {
-    let dir = root.join(class.dir());
+    let dir = class_dir(root, class);
     let files = list_dir(&dir)?;
     let photos: Vec<(&str, &String)> = files
         .iter()
@@ -638,6 +655,41 @@ mod tests {
         assert_eq!(first.images.len(), 4);
         assert_eq!(first.set_aside.len(), 1);
         assert_eq!(first.set_aside[0].image, "Swans/bad");
+    }
+
+    #[test]
+    fn class_folders_are_found_whatever_their_case() {
+        let root = tempfile::tempdir().unwrap();
+        for class in Class::ALL {
+            let dir = root.path().join(class.dir().to_lowercase());
+            std::fs::create_dir_all(&dir).unwrap();
+            image::GrayImage::new(40, 30)
+                .save(dir.join("one.jpg"))
+                .unwrap();
+            let gt = dir.join(format!("one_{}.groundtruth", class.name()));
+            std::fs::write(gt, "1 2 30 20\n").unwrap();
+        }
+        let set = Dataset::open(root.path()).unwrap();
+        let ids: Vec<String> = set.images.iter().map(ImageEntry::id).collect();
+        assert_eq!(
+            ids,
+            [
+                "Applelogos/one",
+                "Bottles/one",
+                "Giraffes/one",
+                "Mugs/one",
+                "Swans/one"
+            ]
+        );
+        assert!(
+            set.images[3]
+                .image_path
+                .starts_with(root.path().join("mugs"))
+        );
+        // A missing class folder is still an error that names it.
+        std::fs::remove_dir_all(root.path().join("swans")).unwrap();
+        let err = Dataset::open(root.path()).unwrap_err().to_string();
+        assert!(err.contains("Swans"), "{err}");
     }
 
     #[test]
