@@ -117,20 +117,15 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    if run.skipped.len() == dataset.images.len() {
-        let first = run.skipped.first().map_or_else(
-            || {
-                dataset
-                    .set_aside
-                    .first()
-                    .map(|s| (s.image.clone(), s.error.clone()))
-            },
-            |(i, e)| Some((dataset.images[*i].id(), e.clone())),
-        );
-        let (image, error) = first.unwrap_or_default();
+    let report = eval::report::evaluate(&dataset, &run, &classes, &params, source)?;
+    if report.images == 0 {
+        let (image, error) = report
+            .skipped
+            .first()
+            .map(|s| (s.image.as_str(), s.error.as_str()))
+            .unwrap_or_default();
         bail!("no image could be evaluated; the first, {image}: {error}");
     }
-    let report = eval::report::evaluate(&dataset, &run, &classes, &params, source)?;
     // The results file first, then the printout, then the floor's verdict: a reader of
     // stdout that stops early (`| head`) loses neither the file nor a failed floor.
     if let Some(path) = &args.out {
