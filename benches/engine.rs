@@ -64,12 +64,7 @@ fn bench_pipeline(c: &mut Criterion) {
         let spec = SceneSpec {
             width: 640,
             height: 480,
-            objects: vec![Placement {
-                shape: shape.into(),
-                center: [320.0, 240.0],
-                height: 240.0,
-                rotation: 0.0,
-            }],
+            objects: vec![Placement::upright(shape, [320.0, 240.0], 240.0)],
             clutter_lines: clutter,
             seed: 4,
             ..SceneSpec::default()

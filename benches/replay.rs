@@ -18,12 +18,7 @@ fn bench_replay(c: &mut Criterion) {
         scene: SceneSpec {
             width: 640,
             height: 480,
-            objects: vec![Placement {
-                shape: "bottle".into(),
-                center: [200.0, 240.0],
-                height: 300.0,
-                rotation: 0.0,
-            }],
+            objects: vec![Placement::upright("bottle", [200.0, 240.0], 300.0)],
             ..SceneSpec::default()
         },
         frames: 20,

@@ -11,12 +11,7 @@ fn detect_into_a_closed_pipe_ends_quietly_with_its_preview_written() {
     let scene = render(&SceneSpec {
         width: 240,
         height: 200,
-        objects: vec![Placement {
-            shape: "mug".into(),
-            center: [120.0, 100.0],
-            height: 120.0,
-            rotation: 0.0,
-        }],
+        objects: vec![Placement::upright("mug", [120.0, 100.0], 120.0)],
         seed: 4,
         ..SceneSpec::default()
     })

@@ -160,12 +160,7 @@ fn an_image_without_its_edge_map_is_skipped_and_named_and_strict_fails() {
     let scene = render(&SceneSpec {
         width: 200,
         height: 200,
-        objects: vec![Placement {
-            shape: "bottle".into(),
-            center: [100.0, 100.0],
-            height: 150.0,
-            rotation: 0.0,
-        }],
+        objects: vec![Placement::upright("bottle", [100.0, 100.0], 150.0)],
         seed: 5,
         ..SceneSpec::default()
     })

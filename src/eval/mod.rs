@@ -192,12 +192,7 @@ mod tests {
         render(&SceneSpec {
             width: 200,
             height: 200,
-            objects: vec![Placement {
-                shape: "bottle".into(),
-                center: [100.0, 100.0],
-                height: 150.0,
-                rotation: 0.0,
-            }],
+            objects: vec![Placement::upright("bottle", [100.0, 100.0], 150.0)],
             seed: 3,
             ..SceneSpec::default()
         })

@@ -319,12 +319,7 @@ mod tests {
         let scene = render(&SceneSpec {
             width: 240,
             height: 200,
-            objects: vec![Placement {
-                shape: "bottle".into(),
-                center: [120.0, 100.0],
-                height: 150.0,
-                rotation: 0.0,
-            }],
+            objects: vec![Placement::upright("bottle", [120.0, 100.0], 150.0)],
             seed: 5,
             ..SceneSpec::default()
         })

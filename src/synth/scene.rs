@@ -19,6 +19,18 @@ pub struct Placement {
     pub rotation: f64,
 }
 
+impl Placement {
+    /// `shape` upright (rotation 0) at `center`, `height` pixels tall.
+    pub fn upright(shape: &str, center: [f64; 2], height: f64) -> Self {
+        Placement {
+            shape: shape.into(),
+            center,
+            height,
+            rotation: 0.0,
+        }
+    }
+}
+
 /// Everything that defines a scene; the same spec gives the same bytes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]

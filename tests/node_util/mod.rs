@@ -138,12 +138,7 @@ pub fn have_msgs(python: &Path, test: &str) -> bool {
 /// A synthetic scene of one bottle, the test's truth.
 pub fn bottle_spec(seed: u64) -> SceneSpec {
     SceneSpec {
-        objects: vec![Placement {
-            shape: "bottle".into(),
-            center: [160.0, 120.0],
-            height: 150.0,
-            rotation: 0.0,
-        }],
+        objects: vec![Placement::upright("bottle", [160.0, 120.0], 150.0)],
         clutter_lines: 10,
         seed,
         ..SceneSpec::default()

@@ -30,12 +30,7 @@ pub fn spec(frames: usize, format: FrameFormat) -> BagSpec {
         scene: SceneSpec {
             width: 320,
             height: 240,
-            objects: vec![Placement {
-                shape: MODEL.into(),
-                center: [110.0, 120.0],
-                height: 150.0,
-                rotation: 0.0,
-            }],
+            objects: vec![Placement::upright(MODEL, [110.0, 120.0], 150.0)],
             seed: 7,
             ..SceneSpec::default()
         },
