@@ -107,8 +107,9 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   elastic_link: 4           # elastic verification: neighbouring arcs' shifts differ by at most this many steps (2 * elastic_steps or more = free)
   open_end_reach: 0.15      # from a drawing's free line ends the contour follows segments on, up to this * placed height
   contour_along: 0.6        # a segment joins the contour when this share of its length lies along the placed outline (cut to it)
-  contour_walk_tolerance: 2.0  # a segment the walk grouped joins when within this many verification tolerances of the traced outline
+  contour_walk_tolerance: 2.5  # a segment the walk grouped joins when within this many verification tolerances of the traced outline
   contour_tolerance: 1.0    # any other segment (and a hole border's) joins when within this many verification tolerances
+  contour_exclusive: 0.25   # one edge per stretch: a grouped piece owning (as the nearest) less than this share of the outline points it runs alongside is dropped (0 = off)
   bbox: outline_and_contour  # a detection's box holds: outline (the placed model outline and its open ends' segments), contour (the grouped segments alone), outline_and_contour
   trace_reach: 3.0          # the bent outline is traced onto the edges before grouping: points move along their normals up to this many verification tolerances (0 = off)
   trace_step: 0.125         # tracing: offsets along the normal this many tolerances apart; neighbours at most one offset apart

@@ -417,13 +417,25 @@ pub struct DetectionParams {
     /// Sect. 3, step 4: a segment the walk grouped lies along the (traced) outline when
     /// within this many verification tolerances of it; the walk's pairs are symmetric
     /// evidence already, so they may lie farther than the other segments. (On the ETHZ
-    /// development split, traced: 1.5, 2 and 2.5 give boundary precision / recall 0.803 /
-    /// 0.705, 0.787 / 0.721 and 0.774 / 0.735, the same detection rates.)
+    /// development split, traced, before `contour_exclusive`: 1.5, 2 and 2.5 give boundary
+    /// precision / recall 0.803 / 0.705, 0.787 / 0.721 and 0.774 / 0.735, the same
+    /// detection rates; with it at 0.25, 2 and 2.5 give 0.823 / 0.705 and 0.820 / 0.712.)
     pub contour_walk_tolerance: f64,
     /// A segment the walk did not group joins the contour when within this many
     /// verification tolerances of the (traced) outline, and a hole's border (1.25: 0.775 /
     /// 0.732).
     pub contour_tolerance: f64,
+    /// One edge per stretch of the outline: each traced outline point is owned by the
+    /// nearest grouped piece running alongside it (the point projects inside the piece,
+    /// within the larger of the two contour tolerances); a piece owning less than this
+    /// share of the points it runs alongside is dropped, as a second edge shadowed by a
+    /// nearer one (a label's or a reflection's edge just inside a bottle's side). 0 = off.
+    /// ETHZ development split (2026-12-21), the same detection rates throughout: boundary
+    /// precision / recall 0.820 / 0.712 (with `contour_walk_tolerance` 2.5) against 0.787 /
+    /// 0.721 off (walk tolerance 2.0); at walk tolerance 2.0, 0.1: 0.818 / 0.710, 0.25: 0.823
+    /// / 0.705, 0.5: 0.827 / 0.687. The tolerances alone slide along a lower curve (walk
+    /// tolerance 1.5 without it: 0.803 / 0.705).
+    pub contour_exclusive: f64,
     /// What a detection's box encloses ([`BoxFrom`]).
     pub bbox: BoxFrom,
     /// The bent outline is traced onto the image's edges before its segments are grouped
@@ -503,8 +515,9 @@ impl Default for DetectionParams {
             elastic_link: 4,
             open_end_reach: 0.15,
             contour_along: 0.6,
-            contour_walk_tolerance: 2.0,
+            contour_walk_tolerance: 2.5,
             contour_tolerance: 1.0,
+            contour_exclusive: 0.25,
             bbox: BoxFrom::OutlineAndContour,
             trace_reach: 3.0,
             trace_step: 0.125,
@@ -725,6 +738,7 @@ impl Params {
         );
         c.positive("detection.contour_walk_tolerance", d.contour_walk_tolerance);
         c.positive("detection.contour_tolerance", d.contour_tolerance);
+        c.within("detection.contour_exclusive", d.contour_exclusive, 0.0, 1.0);
         c.non_negative("detection.trace_reach", d.trace_reach);
         c.positive("detection.trace_step", d.trace_step);
         c.positive("detection.trace_support", d.trace_support);

@@ -61,6 +61,18 @@ impl Segment {
         ]
     }
 
+    /// Where `q` projects onto the segment's line, as a fraction of the way from `a` to `b`
+    /// (0 for a degenerate segment).
+    pub fn project(&self, q: [f64; 2]) -> f64 {
+        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let l2 = dx * dx + dy * dy;
+        if l2 > 0.0 {
+            ((q[0] - self.a[0]) * dx + (q[1] - self.a[1]) * dy) / l2
+        } else {
+            0.0
+        }
+    }
+
     /// Midpoint.
     pub fn midpoint(&self) -> [f64; 2] {
         [(self.a[0] + self.b[0]) / 2.0, (self.a[1] + self.b[1]) / 2.0]

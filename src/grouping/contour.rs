@@ -4,10 +4,12 @@
 //! Departure: the walk only visits pairs of symmetric segments, so the outline's ends (a
 //! bottle's base, a swan's beak) are never source segments; and a walk may step on a
 //! distractor between the sides. A walk segment is kept when it lies along the placed outline
-//! (within `detection.contour_walk_tolerance`, twice the verification tolerance, orientation
+//! (within `detection.contour_walk_tolerance`, 2.5 verification tolerances, orientation
 //! matching); a segment the walk did not visit joins when it lies along the outline within
 //! `detection.contour_tolerance` (the tolerance). Either must lie along for
-//! `detection.contour_along` of its length and joins cut to that part. The outline is taken as
+//! `detection.contour_along` of its length and joins cut to that part; of two pieces side
+//! by side along one stretch, the one farther from the outline goes
+//! (`detection.contour_exclusive`). The outline is taken as
 //! the elastic verification bent it (each arc at its best shift) and traced onto the edges
 //! ([`super::trace`]). The contour is ordered
 //! along the outline; the segments along a mask's hole borders (a mug handle's inner side)
@@ -170,6 +172,44 @@ fn along_curve(
         .collect()
 }
 
+/// One edge per stretch of the outline (`detection.contour_exclusive`): each point of the
+/// traced outline `pts` is owned by the nearest of the `chosen` pieces that it projects
+/// inside of within `cover`; a piece owning less than `share` of the points that project
+/// inside it is dropped (a second edge beside the one the outline was traced onto: a label's
+/// edge just inside a bottle's side, a rim's double edge). A piece no point projects inside
+/// (shorter than the points' spacing) stays; `share` 0 keeps every piece.
+fn exclusive(chosen: &mut Vec<(usize, usize, Segment)>, pts: &[[f64; 2]], cover: f64, share: f64) {
+    if share <= 0.0 || chosen.len() < 2 {
+        return;
+    }
+    let mut alongside = vec![0usize; chosen.len()];
+    let mut owned = vec![0usize; chosen.len()];
+    for &q in pts {
+        let mut best: Option<(f64, usize)> = None;
+        for (k, (_, _, piece)) in chosen.iter().enumerate() {
+            if !(0.0..=1.0).contains(&piece.project(q)) {
+                continue;
+            }
+            let d = crate::centers::point_segment_distance(q, piece);
+            if d <= cover {
+                alongside[k] += 1;
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, k));
+                }
+            }
+        }
+        if let Some((_, k)) = best {
+            owned[k] += 1;
+        }
+    }
+    let mut k = 0;
+    chosen.retain(|_| {
+        let keep = owned[k] as f64 >= share * alongside[k] as f64;
+        k += 1;
+        keep
+    });
+}
+
 /// Index of the point of `pts` nearest to `q` (0 when `pts` is empty).
 fn nearest(pts: &[[f64; 2]], q: [f64; 2]) -> usize {
     (0..pts.len())
@@ -228,6 +268,12 @@ pub fn detection(
     }
     let more = along_curve(fd, pts, tans, tol, sin_tol, min_along, &chosen);
     chosen.extend(more);
+    exclusive(
+        &mut chosen,
+        pts,
+        walk_tol.max(tol),
+        p.detection.contour_exclusive,
+    );
     chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
     // The borders of the shape's holes (a mug handle's inner side), each point moved with
     // the arc of the outline point nearest to it: their segments follow the outer contour's.
@@ -349,6 +395,35 @@ mod tests {
         );
         assert_eq!(along(Segment::new([90.0, 40.0], [110.0, 40.0]), 0.6), None);
         assert_eq!(along(Segment::new([110.0, 10.0], [110.0, 50.0]), 0.6), None);
+    }
+
+    #[test]
+    fn a_second_edge_beside_the_nearer_one_is_dropped() {
+        // The traced outline: x = 100, y = 0 .. 100, a point per pixel.
+        let pts: Vec<[f64; 2]> = (0..=100).map(|y| [100.0, y as f64]).collect();
+        let pieces = || {
+            vec![
+                (50, 0, Segment::new([100.5, 10.0], [100.5, 90.0])), // on it
+                (50, 1, Segment::new([104.0, 20.0], [104.0, 80.0])), // 4 px inside, beside 0
+                (95, 2, Segment::new([99.0, 88.0], [99.0, 99.0])),   // carries it on
+                (5, 3, Segment::new([97.0, 2.0], [97.0, 8.0])),      // alone where it runs
+                (50, 4, Segment::new([103.0, 50.3], [103.0, 50.6])), // between two points
+            ]
+        };
+        let kept = |share: f64| {
+            let mut c = pieces();
+            exclusive(&mut c, &pts, 6.0, share);
+            c.iter().map(|&(_, s, _)| s).collect::<Vec<_>>()
+        };
+        // Piece 2 owns y 91 .. 99 of the 12 points it runs alongside (88 .. 99): 9 of 12.
+        assert_eq!(kept(0.25), vec![0, 2, 3, 4]);
+        assert_eq!(kept(0.8), vec![0, 3, 4]);
+        assert_eq!(kept(0.0), vec![0, 1, 2, 3, 4]);
+        // Beyond the cover a piece runs alongside nothing and stays.
+        let mut far = vec![(50, 7, Segment::new([120.0, 20.0], [120.0, 80.0]))];
+        far.extend(pieces().into_iter().take(1));
+        exclusive(&mut far, &pts, 6.0, 0.25);
+        assert_eq!(far.len(), 2);
     }
 
     #[test]
