@@ -108,11 +108,26 @@ fn results_do_not_depend_on_jobs_and_floor_is_enforced() {
 
     let mut args = base.to_vec();
     args.extend(["--jobs", "2", "--out", two.to_str().unwrap()]);
+    args.extend(["--min-mean-dr", "0", "--min-boundary-recall", "0"]);
     let out = eval(&args);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("mean DR@0.4 FPPI"), "{table}");
+    assert!(table.contains("mean boundary recall"), "{table}");
+
+    // The boundary floors are enforced too (no precision reaches 1.01), the DR's passing.
+    let mut args = base.to_vec();
+    args.extend(["--min-mean-dr", "0", "--min-boundary-precision", "1.01"]);
+    let out = eval(&args);
+    assert!(!out.status.success(), "the 1.01 precision floor passed");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mean boundary precision is") && err.contains("below the required 1.010"),
+        "{err}"
     );
 
     let (a, b) = (untimed(&one), untimed(&two));

@@ -35,6 +35,13 @@ pub struct EvalArgs {
     /// Fail (exit 1) if the mean detection rate at 0.4 FPPI (IoU 0.5) is below this.
     #[arg(long, value_name = "X")]
     min_mean_dr: Option<f64>,
+    /// Fail (exit 1) if the mean boundary precision of the correct detections is below this
+    /// (or none could be measured).
+    #[arg(long, value_name = "X")]
+    min_boundary_precision: Option<f64>,
+    /// Fail (exit 1) if their mean boundary recall is below this (or none could be measured).
+    #[arg(long, value_name = "X")]
+    min_boundary_recall: Option<f64>,
     /// Fail (exit 1, after writing the results) if any image could not be evaluated. Without
     /// it such images are skipped, named in the table and the results, and their instances
     /// count as missed.
@@ -132,26 +139,51 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         let text = serde_json::to_string_pretty(&report)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
-    let got = report.mean.dr_at_0_4_fppi;
-    let below = args.min_mean_dr.filter(|&floor| got < floor);
+    // (what, its value if measured, the floor asked)
+    let m = &report.mean;
+    let floors: Vec<(&str, Option<f64>, f64)> = [
+        ("mean DR@0.4 FPPI", Some(m.dr_at_0_4_fppi), args.min_mean_dr),
+        (
+            "mean boundary precision",
+            m.boundary_precision,
+            args.min_boundary_precision,
+        ),
+        (
+            "mean boundary recall",
+            m.boundary_recall,
+            args.min_boundary_recall,
+        ),
+    ]
+    .into_iter()
+    .filter_map(|(what, got, floor)| floor.map(|f| (what, got, f)))
+    .collect();
+    let below = floors
+        .iter()
+        .find(|(_, got, floor)| got.is_none_or(|g| g < *floor));
     let printed = (|| -> anyhow::Result<()> {
         out!("{}", report.table());
         outln!("wall time {wall:.1} s with {jobs} job(s)");
         if let Some(path) = &args.out {
             outln!("wrote {}", path.display());
         }
-        if let Some(floor) = args.min_mean_dr
-            && below.is_none()
-        {
-            outln!("mean DR@0.4 FPPI {got:.3} >= floor {floor:.3}");
+        for (what, got, floor) in &floors {
+            if let Some(got) = got.filter(|g| g >= floor) {
+                outln!("{what} {got:.3} >= floor {floor:.3}");
+            }
         }
         Ok(())
     })();
-    if let Some(floor) = below {
-        bail!(
-            "mean detection rate at 0.4 FPPI is {got:.3}, below the required {floor:.3} \
-             (the floor in tests/ethz_floor.json)"
-        );
+    if let Some((what, got, floor)) = below {
+        match got {
+            Some(got) => bail!(
+                "{what} is {got:.3}, below the required {floor:.3} (the floor in \
+                 tests/ethz_floor.json)"
+            ),
+            None => bail!(
+                "{what}: no correct detection had an outline to measure, against the required \
+                 {floor:.3}"
+            ),
+        }
     }
     if args.strict && !report.skipped.is_empty() {
         bail!(

@@ -5,10 +5,13 @@
 //! 0.2); the detection rate is read at 0.3 and 0.4 false positives per image; grouped
 //! contours of correct detections are scored against the ground-truth outlines.
 //!
-//! ACCURACY FLOOR: `tests/ethz_floor.json` (`{"mean_dr_at_0_4_fppi": X}`). `.ci/test` runs
-//! `contour_grouping eval --dataset $CG_ETHZ --jobs 2 --min-mean-dr X` in release and fails
-//! when the mean detection rate at 0.4 FPPI (IoU 0.5) over the five classes falls below X.
-//! Raise X as the engine improves (to a value it reaches with a little margin).
+//! ACCURACY FLOORS: `tests/ethz_floor.json` (`{"mean_dr_at_0_4_fppi": X,
+//! "mean_boundary_precision": P, "mean_boundary_recall": R}`). `.ci/test` runs
+//! `contour_grouping eval --dataset $CG_ETHZ --jobs 2 --min-mean-dr X --min-boundary-precision P
+//! --min-boundary-recall R` in release and fails when the mean detection rate at 0.4 FPPI (IoU
+//! 0.5) over the five classes, or the mean boundary precision or recall of the correct
+//! detections, falls below its floor. Raise them as the engine improves (to values it reaches
+//! with a little margin).
 
 pub mod dataset;
 pub mod metrics;
