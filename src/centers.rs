@@ -135,14 +135,7 @@ pub fn segment_gap(s: &Segment, t: &Segment) -> f64 {
 
 /// `d_e(p, S)`: Euclidean distance from a point to a segment (Sect. 5).
 pub fn point_segment_distance(p: [f64; 2], s: &Segment) -> f64 {
-    let d = sub(s.b, s.a);
-    let l2 = dot(d, d);
-    let t = if l2 > 0.0 {
-        (dot(sub(p, s.a), d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    norm(sub(p, [s.a[0] + t * d[0], s.a[1] + t * d[1]]))
+    norm(sub(p, s.at(s.project(p).clamp(0.0, 1.0))))
 }
 
 /// The center point of two sample points `p1` on a line of direction `d1` and `p2` on a line

@@ -187,10 +187,14 @@ fn exclusive(chosen: &mut Vec<(usize, usize, Segment)>, pts: &[[f64; 2]], cover:
     for &q in pts {
         let mut best: Option<(f64, usize)> = None;
         for (k, (_, _, piece)) in chosen.iter().enumerate() {
-            if !(0.0..=1.0).contains(&piece.project(q)) {
+            let u = piece.project(q);
+            if !(0.0..=1.0).contains(&u) {
                 continue;
             }
-            let d = crate::centers::point_segment_distance(q, piece);
+            // Its foot lies on the piece: the distance to the piece (plain sqrt, as
+            // `centers::point_segment_distance` takes it).
+            let f = piece.at(u);
+            let d = ((f[0] - q[0]) * (f[0] - q[0]) + (f[1] - q[1]) * (f[1] - q[1])).sqrt();
             if d <= cover {
                 alongside[k] += 1;
                 if best.is_none_or(|(b, _)| d < b) {
