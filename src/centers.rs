@@ -108,6 +108,14 @@ pub(crate) fn floor(v: f64) -> f64 {
     }
 }
 
+/// `floor(v) as i64` without the float round trip: `as` saturates (and takes `NaN` to 0)
+/// as it does on [`floor`]'s value.
+#[inline]
+pub(crate) fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if t as f64 > v { t.saturating_sub(1) } else { t }
+}
+
 /// `ceil(v)`, as [`floor`].
 #[inline]
 pub(crate) fn ceil(v: f64) -> f64 {
@@ -542,6 +550,12 @@ mod tests {
             assert_eq!(ceil(v), v.ceil(), "ceil({v})");
         }
         assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
+        for v in [
+            1e19, -1e19, 9.3e18, -9.3e18, -1e300, 1e300, -0.5, -2.5, 2.5, -0.0,
+        ] {
+            assert_eq!(floor_i64(v), v.floor() as i64, "floor_i64({v})");
+        }
+        assert_eq!(floor_i64(f64::NAN), 0);
     }
 
     #[test]

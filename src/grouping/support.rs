@@ -129,14 +129,24 @@ impl<'a> SegmentGrid<'a> {
     /// The cells within `radius` of `q`: columns `x0..x1`, rows `y0..y1` (half-open; empty
     /// when `q` is that far off the grid).
     fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
-        // `floor` by truncation: both ends are clamped at 0 first.
+        // `floor` by truncation: both ends are clamped at 0 first. Through `i64` (one
+        // instruction; `as usize` takes several), which saturates at `i64::MAX`: beyond
+        // any `n` as well.
         let lo = |v: f64, n: usize| {
             let c = (v - radius) * self.inv_cell;
-            if c > 0.0 { (c as usize).min(n) } else { 0 }
+            if c > 0.0 {
+                (c as i64 as usize).min(n)
+            } else {
+                0
+            }
         };
         let hi = |v: f64, n: usize| {
             let c = (v + radius) * self.inv_cell;
-            if c >= 0.0 { (c as usize + 1).min(n) } else { 0 }
+            if c >= 0.0 {
+                (c as i64 as usize + 1).min(n)
+            } else {
+                0
+            }
         };
         let (x0, x1) = (lo(q[0], self.cols), hi(q[0], self.cols));
         let (y0, y1) = (lo(q[1], self.rows), hi(q[1], self.rows));

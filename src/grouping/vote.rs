@@ -14,7 +14,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::verify::Placement;
-use crate::centers::{CenterPoint, floor};
+use crate::centers::{CenterPoint, floor_i64};
 use crate::model::ShapeModel;
 use crate::params::Params;
 
@@ -125,11 +125,11 @@ pub fn placements(
             let o = rd.offset;
             rotations(c.axis, rd.u, cos_max, |sn, cs| {
                 let ls = ln_r - rd.ln_r;
-                let sb = floor((ls - l0) / lstep) as i64;
+                let sb = floor_i64((ls - l0) / lstep);
                 let inv_cell = inv_cell_of(sb);
                 let x = c.pos[0] + s * (cs * o[0] - sn * o[1]);
                 let y = c.pos[1] + s * (sn * o[0] + cs * o[1]);
-                let key = (sb, floor(x * inv_cell) as i64, floor(y * inv_cell) as i64);
+                let key = (sb, floor_i64(x * inv_cell), floor_i64(y * inv_cell));
                 let b = bins.entry(key).or_default();
                 b.w += 1.0;
                 b.x += x;
