@@ -108,6 +108,14 @@ pub(crate) fn floor(v: f64) -> f64 {
     }
 }
 
+/// `v as usize` for a non-negative `v` (`floor` by truncation; the grids' cell indices), through
+/// `i64`: one instruction where `as usize` takes several, the same value below 2^63 and
+/// beyond every grid's size above it.
+#[inline]
+pub(crate) fn trunc_index(v: f64) -> usize {
+    v as i64 as usize
+}
+
 /// `floor(v) as i64` without the float round trip: `as` saturates (and takes `NaN` to 0)
 /// as it does on [`floor`]'s value.
 #[inline]
@@ -341,7 +349,7 @@ const RBIN: f64 = 0.25;
 /// (`floor` is a libm call on the baseline x86-64 target, and the filter's gate asks twice
 /// per candidate search).
 fn rbin(r: f64, bins: usize) -> usize {
-    ((r.max(1.0).log2() / RBIN) as usize).min(bins - 1)
+    trunc_index(r.max(1.0).log2() / RBIN).min(bins - 1)
 }
 
 impl CenterIndex {
@@ -408,8 +416,8 @@ impl CenterIndex {
             return;
         }
         // Cells as `floor` clamped at 0 would give them: `as` truncates a non-negative value.
-        let lo = |v: f64| ((v - radius) / self.cell).max(0.0) as usize;
-        let hi = |v: f64, n: usize| (((v + radius) / self.cell).max(0.0) as usize).min(n - 1);
+        let lo = |v: f64| trunc_index(((v - radius) / self.cell).max(0.0));
+        let hi = |v: f64, n: usize| trunc_index(((v + radius) / self.cell).max(0.0)).min(n - 1);
         let (b0, b1) = (rbin(r0, self.bins), rbin(r1.min(1e12), self.bins));
         let (x0, x1) = (lo(x), hi(x, self.cols));
         if x0 > x1 {
@@ -556,6 +564,13 @@ mod tests {
             assert_eq!(floor_i64(v), v.floor() as i64, "floor_i64({v})");
         }
         assert_eq!(floor_i64(f64::NAN), 0);
+        for v in [0.0, 0.5, 15.99, 16.0, 4096.25, 9.3e18, 1e300] {
+            assert_eq!(
+                trunc_index(v).min(1 << 40),
+                (v as usize).min(1 << 40),
+                "trunc_index({v})"
+            );
+        }
     }
 
     #[test]

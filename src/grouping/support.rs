@@ -3,6 +3,7 @@
 //! answered from a few cells. The verification ([`super::verify`]), its elastic fit
 //! ([`super::elastic`]) and the contour ([`super::contour`]) all ask it.
 
+use crate::centers::trunc_index;
 use crate::segments::Segment;
 
 /// A segment as the support queries read it, stored once per cell it passes through so
@@ -129,21 +130,15 @@ impl<'a> SegmentGrid<'a> {
     /// The cells within `radius` of `q`: columns `x0..x1`, rows `y0..y1` (half-open; empty
     /// when `q` is that far off the grid).
     fn cells_near(&self, q: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
-        // `floor` by truncation: both ends are clamped at 0 first. Through `i64` (one
-        // instruction; `as usize` takes several), which saturates at `i64::MAX`: beyond
-        // any `n` as well.
+        // `floor` by truncation: both ends are clamped at 0 first.
         let lo = |v: f64, n: usize| {
             let c = (v - radius) * self.inv_cell;
-            if c > 0.0 {
-                (c as i64 as usize).min(n)
-            } else {
-                0
-            }
+            if c > 0.0 { trunc_index(c).min(n) } else { 0 }
         };
         let hi = |v: f64, n: usize| {
             let c = (v + radius) * self.inv_cell;
             if c >= 0.0 {
-                (c as i64 as usize + 1).min(n)
+                (trunc_index(c) + 1).min(n)
             } else {
                 0
             }
