@@ -28,6 +28,23 @@ pub struct EdgeMap {
 }
 
 impl EdgeMap {
+    /// An edge map of the non-zero pixels of `binary`, each of strength 1 (a drawing's lines,
+    /// a test's pixels).
+    pub fn unit(binary: GrayImage) -> Self {
+        let strength = vec![1.0; binary.as_raw().len()];
+        EdgeMap { binary, strength }
+    }
+
+    /// A `w` x `h` edge map of strength 1 at `pixels` (for tests).
+    #[cfg(test)]
+    pub(crate) fn of_pixels(w: u32, h: u32, pixels: &[(u32, u32)]) -> Self {
+        let mut binary = GrayImage::new(w, h);
+        for &(x, y) in pixels {
+            binary.put_pixel(x, y, image::Luma([255]));
+        }
+        Self::unit(binary)
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.binary.width()

@@ -110,18 +110,6 @@ pub fn link(edges: &EdgeMap, min_pixels: usize) -> Vec<Chain> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use image::{GrayImage, Luma};
-
-    fn map(w: u32, h: u32, pts: &[(u32, u32)]) -> EdgeMap {
-        let mut binary = GrayImage::new(w, h);
-        for &(x, y) in pts {
-            binary.put_pixel(x, y, Luma([255]));
-        }
-        EdgeMap {
-            binary,
-            strength: vec![1.0; (w * h) as usize],
-        }
-    }
 
     fn adjacent(a: [u32; 2], b: [u32; 2]) -> bool {
         a != b && a[0].abs_diff(b[0]) <= 1 && a[1].abs_diff(b[1]) <= 1
@@ -131,7 +119,7 @@ mod tests {
     fn a_staircase_line_is_one_chain() {
         // Digital line of slope 1/2 drawn with 4-connected steps.
         let pts: Vec<(u32, u32)> = (0..20).flat_map(|x| [(x, 2 + x / 2)]).collect();
-        let chains = link(&map(25, 15, &pts), 2);
+        let chains = link(&EdgeMap::of_pixels(25, 15, &pts), 2);
         assert_eq!(chains.len(), 1);
         assert_eq!(chains[0].pixels.len(), 20);
         assert!(!chains[0].closed);
@@ -142,7 +130,7 @@ mod tests {
     fn a_t_junction_gives_three_chains_sharing_the_junction() {
         let mut pts: Vec<(u32, u32)> = (2..30).map(|x| (x, 5)).collect();
         pts.extend((6..20).map(|y| (15, y)));
-        let chains = link(&map(32, 22, &pts), 2);
+        let chains = link(&EdgeMap::of_pixels(32, 22, &pts), 2);
         assert_eq!(chains.len(), 3, "{chains:?}");
         for c in &chains {
             assert!(c.pixels.contains(&[15, 5]), "{c:?}");
@@ -159,7 +147,7 @@ mod tests {
             pts.extend([(5 + i, 5), (15, 5 + i), (15 - i, 15), (5, 15 - i)]);
         }
         pts.extend([(25, 3), (26, 3), (27, 3)]);
-        let chains = link(&map(30, 20, &pts), 5);
+        let chains = link(&EdgeMap::of_pixels(30, 20, &pts), 5);
         assert_eq!(chains.len(), 1);
         assert!(chains[0].closed);
         assert_eq!(chains[0].pixels.len(), 40);

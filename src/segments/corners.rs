@@ -101,23 +101,11 @@ fn supported(edges: &EdgeMap, x: [f64; 2], within: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use image::{GrayImage, Luma};
-
-    fn edges_of(w: u32, h: u32, pts: &[(u32, u32)]) -> EdgeMap {
-        let mut binary = GrayImage::new(w, h);
-        for &(x, y) in pts {
-            binary.put_pixel(x, y, Luma([255]));
-        }
-        EdgeMap {
-            binary,
-            strength: vec![1.0; (w * h) as usize],
-        }
-    }
 
     #[test]
     fn a_rounded_right_angle_is_completed() {
         // Legs end 3 px short of the corner (20, 20); the rounded arc pixels hug the corner.
-        let edges = edges_of(40, 40, &[(19, 19), (18, 20), (20, 18)]);
+        let edges = EdgeMap::of_pixels(40, 40, &[(19, 19), (18, 20), (20, 18)]);
         let mut segs = vec![
             Segment::new([0.0, 20.0], [17.0, 20.0]),
             Segment::new([20.0, 17.0], [20.0, 0.0]),
@@ -130,7 +118,7 @@ mod tests {
     #[test]
     fn a_bevel_is_not_cut_off() {
         // A 45-degree bevel from (16, 20) to (20, 16): its nearest pixel is 2.8 px off the corner.
-        let edges = edges_of(40, 40, &[(16, 20), (17, 19), (18, 18), (19, 17), (20, 16)]);
+        let edges = EdgeMap::of_pixels(40, 40, &[(16, 20), (17, 19), (18, 18), (19, 17), (20, 16)]);
         let mut segs = vec![
             Segment::new([0.0, 20.0], [16.0, 20.0]),
             Segment::new([20.0, 16.0], [20.0, 0.0]),
@@ -145,7 +133,7 @@ mod tests {
         // Around a sharp corner that smoothing rounded off, the same ends meet.
         snap(
             &mut segs,
-            &edges_of(40, 40, &[(18, 19), (19, 19), (19, 18)]),
+            &EdgeMap::of_pixels(40, 40, &[(18, 19), (19, 19), (19, 18)]),
             &p,
         );
         assert_eq!(segs[0].b, [20.0, 20.0]);
@@ -153,7 +141,7 @@ mod tests {
 
     #[test]
     fn parallel_ends_are_left_alone() {
-        let edges = edges_of(40, 40, &[]);
+        let edges = EdgeMap::of_pixels(40, 40, &[]);
         let mut segs = vec![
             Segment::new([0.0, 20.0], [17.0, 20.0]),
             Segment::new([19.0, 20.5], [30.0, 20.5]),

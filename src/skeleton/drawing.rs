@@ -178,10 +178,7 @@ fn trace_lines(
             0
         }])
     });
-    let edges = crate::edges::EdgeMap {
-        binary,
-        strength: vec![1.0; w * h],
-    };
+    let edges = crate::edges::EdgeMap::unit(binary);
     crate::segments::chains::link(&edges, 2)
         .into_iter()
         .map(|c| {
