@@ -79,6 +79,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   min_score: 0.0            # detections below this score are not reported
   starts: 32                # starts (seed hypotheses) per model and image
   seeds_per_pair: 3         # seeds per symmetric segment pair: its center points at 1/(k+1) .. k/(k+1) of their run
+  seed_nms_distance: 0.5    # of two seeds whose start disks lie closer than this * the smaller radius ...
+  seed_nms_radius_ratio: 1.43  # ... with radii within this ratio (either way), only the better is kept
   verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal
   orientation_tolerance_deg: 30.0  # verification: max outline/edge orientation difference (degrees)
   verify_weight: 1.0        # final score = (this * verification + (1 - this) * walk likelihood) x symmetry term

@@ -319,6 +319,15 @@ pub struct DetectionParams {
     /// Seeds per symmetric segment pair: its center points at `1/(k+1), …, k/(k+1)` of
     /// their run (1 = the middle one).
     pub seeds_per_pair: usize,
+    /// Seed suppression: of two seeds whose start disks lie closer than this fraction of
+    /// the smaller radius, with radii within [`seed_nms_radius_ratio`] of each other, only
+    /// the better one is kept (one start per stretch of a symmetric pair).
+    ///
+    /// [`seed_nms_radius_ratio`]: DetectionParams::seed_nms_radius_ratio
+    pub seed_nms_distance: f64,
+    /// ... the radius ratio, either way (the radii `a`, `b` are alike when
+    /// `1 / this <= a / b < this`).
+    pub seed_nms_radius_ratio: f64,
     /// Verification: an outline point is supported by an edge within this fraction of the
     /// placed outline's box diagonal.
     pub verify_tolerance: f64,
@@ -487,6 +496,8 @@ impl Default for DetectionParams {
             min_score: 0.0,
             starts: 32,
             seeds_per_pair: 3,
+            seed_nms_distance: 0.5,
+            seed_nms_radius_ratio: 1.43,
             verify_tolerance: 0.03,
             orientation_tolerance_deg: 30.0,
             verify_weight: 1.0,
@@ -755,6 +766,13 @@ impl Params {
         c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
         c.at_least("detection.outline_points", d.outline_points, 8);
         c.at_least("detection.seeds_per_pair", d.seeds_per_pair, 1);
+        c.positive("detection.seed_nms_distance", d.seed_nms_distance);
+        c.within(
+            "detection.seed_nms_radius_ratio",
+            d.seed_nms_radius_ratio,
+            1.0,
+            f64::INFINITY,
+        );
         c.at_least("detection.parts", d.parts, 1);
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);

@@ -113,6 +113,9 @@ pub(super) fn seeds(
         .map(|(i, s)| (s.verdict.score, s.start.center, i as u32))
         .collect();
     order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let ratio = p.detection.seed_nms_radius_ratio;
+    let alike = 1.0 / ratio..ratio;
+    let reach = p.detection.seed_nms_distance;
     let mut kept: Vec<Seed> = Vec::new();
     for &(_, _, i) in &order {
         if kept.len() >= p.detection.starts {
@@ -121,8 +124,8 @@ pub(super) fn seeds(
         let s = out[i as usize];
         let close = kept.iter().any(|k| {
             let (a, b) = (k.start.pose, s.start.pose);
-            (0.7..1.43).contains(&(a[2] / b[2]))
-                && closer_than([a[0] - b[0], a[1] - b[1]], 0.5 * a[2].min(b[2]))
+            alike.contains(&(a[2] / b[2]))
+                && closer_than([a[0] - b[0], a[1] - b[1]], reach * a[2].min(b[2]))
         });
         if !close {
             kept.push(s);
