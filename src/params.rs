@@ -767,11 +767,10 @@ impl Params {
         c.at_least("detection.outline_points", d.outline_points, 8);
         c.at_least("detection.seeds_per_pair", d.seeds_per_pair, 1);
         c.positive("detection.seed_nms_distance", d.seed_nms_distance);
-        c.within(
+        c.holds(
             "detection.seed_nms_radius_ratio",
-            d.seed_nms_radius_ratio,
-            1.0,
-            f64::INFINITY,
+            d.seed_nms_radius_ratio.is_finite() && d.seed_nms_radius_ratio > 1.0,
+            "must be above 1",
         );
         c.at_least("detection.parts", d.parts, 1);
         c.positive("detection.vote_cell", d.vote_cell);
@@ -889,6 +888,16 @@ mod tests {
     fn zero_particles_is_named() {
         let err = Params::from_yaml("filter:\n  particles: 0\n").unwrap_err();
         assert!(err.to_string().contains("filter.particles"), "{err}");
+    }
+
+    #[test]
+    fn a_seed_radius_window_of_one_is_named() {
+        // A ratio of 1 would leave the window `[1, 1)` empty: radii never alike.
+        let err = Params::from_yaml("detection:\n  seed_nms_radius_ratio: 1.0\n").unwrap_err();
+        assert!(
+            err.to_string().contains("detection.seed_nms_radius_ratio"),
+            "{err}"
+        );
     }
 
     #[test]
