@@ -40,6 +40,97 @@ struct Bin {
     cos: f64,
 }
 
+/// Vote bins keyed `(scale bin, x cell, y cell)`: a dense array per scale bin over the cells
+/// its votes can reach, and a map for any vote outside them (none is lost).
+struct Bins<T> {
+    /// Scale bins with a dense layer: `sb0..sb0 + layers.len()`.
+    sb0: i64,
+    /// Per layer: first x and y cell, width and height in cells, offset into `cells`.
+    layers: Vec<(i64, i64, i64, i64, usize)>,
+    cells: Vec<Option<T>>,
+    outside: HashMap<(i64, i64, i64), T>,
+}
+
+impl<T: Copy> Bins<T> {
+    /// Layers for the scale bins `sbs`, each over the cells `[x0, x1] x [y0, y1]` that
+    /// `bounds` gives it.
+    fn new(sbs: std::ops::Range<i64>, bounds: impl Fn(i64) -> [i64; 4]) -> Self {
+        let mut layers = Vec::new();
+        let mut n = 0usize;
+        for sb in sbs.clone() {
+            let [x0, x1, y0, y1] = bounds(sb);
+            let (w, h) = ((x1 - x0 + 1).max(0), (y1 - y0 + 1).max(0));
+            layers.push((x0, y0, w, h, n));
+            n += (w * h) as usize;
+        }
+        Bins {
+            sb0: sbs.start,
+            layers,
+            cells: vec![None; n],
+            outside: HashMap::default(),
+        }
+    }
+
+    /// The same layers, empty, holding another type.
+    fn like<U: Copy>(&self) -> Bins<U> {
+        Bins {
+            sb0: self.sb0,
+            layers: self.layers.clone(),
+            cells: vec![None; self.cells.len()],
+            outside: HashMap::default(),
+        }
+    }
+
+    /// Index of `k` in `cells`, when it lies in a layer.
+    fn index(&self, k: (i64, i64, i64)) -> Option<usize> {
+        let l = usize::try_from(k.0 - self.sb0).ok()?;
+        let &(x0, y0, w, h, at) = self.layers.get(l)?;
+        let (dx, dy) = (k.1 - x0, k.2 - y0);
+        ((0..w).contains(&dx) && (0..h).contains(&dy)).then(|| at + (dy * w + dx) as usize)
+    }
+
+    fn get(&self, k: (i64, i64, i64)) -> Option<T> {
+        match self.index(k) {
+            Some(i) => self.cells[i],
+            None => self.outside.get(&k).copied(),
+        }
+    }
+
+    fn set(&mut self, k: (i64, i64, i64), v: T) {
+        match self.index(k) {
+            Some(i) => self.cells[i] = Some(v),
+            None => {
+                self.outside.insert(k, v);
+            }
+        }
+    }
+
+    /// Every key holding a value (in no particular order).
+    fn keys(&self) -> Vec<(i64, i64, i64)> {
+        let mut out: Vec<(i64, i64, i64)> = self.outside.keys().copied().collect();
+        for (l, &(x0, y0, w, h, at)) in self.layers.iter().enumerate() {
+            let sb = self.sb0 + l as i64;
+            for (i, c) in self.cells[at..at + (w * h) as usize].iter().enumerate() {
+                if c.is_some() {
+                    let i = i as i64;
+                    out.push((sb, x0 + i % w, y0 + i / w));
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Bins<Bin> {
+    /// The bin at `k`, empty when new.
+    fn entry(&mut self, k: (i64, i64, i64)) -> &mut Bin {
+        match self.index(k) {
+            Some(i) => self.cells[i].get_or_insert_with(Bin::default),
+            None => self.outside.entry(k).or_default(),
+        }
+    }
+}
+
 /// The rotations `θ` a reading implies from a center (`θ = axis − φ_k`, or `θ + π` the
 /// other way along the axis) that lie within `|θ| ≤ max_rotation`, as `(sin θ, cos θ)`:
 /// from the two unit directions' cross and dot products, with no angle and no trigonometry
@@ -113,7 +204,31 @@ pub fn placements(
         Some(&c) => c,
         None => 1.0 / cell_at(sb),
     };
-    let mut bins: HashMap<(i64, i64, i64), Bin> = HashMap::default();
+    // Each scale bin's position bins over the area its votes can reach (the centers' box
+    // grown by the farthest reading at the bin's largest scale), as one dense array.
+    let omax = reads
+        .iter()
+        .map(|rd| rd.offset[0].hypot(rd.offset[1]))
+        .fold(0.0, f64::max);
+    let mut lo_pos = [f64::INFINITY; 2];
+    let mut hi_pos = [f64::NEG_INFINITY; 2];
+    for c in centers {
+        for k in 0..2 {
+            lo_pos[k] = lo_pos[k].min(c.pos[k]);
+            hi_pos[k] = hi_pos[k].max(c.pos[k]);
+        }
+    }
+    let mut bins = Bins::new(-1..top + 2, |sb| {
+        let inv = inv_cell_of(sb);
+        let reach = (l0 + (sb + 1) as f64 * lstep).exp() * omax;
+        let key = |v: f64| floor_i64(v * inv);
+        [
+            key(lo_pos[0] - reach) - 1,
+            key(hi_pos[0] + reach) + 1,
+            key(lo_pos[1] - reach) - 1,
+            key(hi_pos[1] + reach) + 1,
+        ]
+    });
     for c in centers {
         // A zero radius (ln = −∞) never gets to vote: its scale is below the range.
         let ln_r = c.r.ln();
@@ -130,7 +245,7 @@ pub fn placements(
                 let x = c.pos[0] + s * (cs * o[0] - sn * o[1]);
                 let y = c.pos[1] + s * (sn * o[0] + cs * o[1]);
                 let key = (sb, floor_i64(x * inv_cell), floor_i64(y * inv_cell));
-                let b = bins.entry(key).or_default();
+                let b = bins.entry(key);
                 b.w += 1.0;
                 b.x += x;
                 b.y += y;
@@ -146,7 +261,7 @@ pub fn placements(
         for ds in -1..=1 {
             for dx in -1..=1 {
                 for dy in -1..=1 {
-                    if let Some(b) = bins.get(&(k.0 + ds, k.1 + dx, k.2 + dy)) {
+                    if let Some(b) = bins.get((k.0 + ds, k.1 + dx, k.2 + dy)) {
                         acc.w += b.w;
                         acc.x += b.x;
                         acc.y += b.y;
@@ -159,23 +274,29 @@ pub fn placements(
         }
         acc
     };
-    let mut keys: Vec<(i64, i64, i64)> = bins.keys().copied().collect();
+    let mut keys = bins.keys();
     keys.sort_unstable();
-    let sums: HashMap<(i64, i64, i64), Bin> = keys.iter().map(|&k| (k, neighbourhood(k))).collect();
+    let sums: Vec<Bin> = keys.iter().map(|&k| neighbourhood(k)).collect();
+    // The neighbourhood sum's weight of every voted bin, where the peak test reads it.
+    let mut sum_w: Bins<f64> = bins.like();
+    for (&k, b) in keys.iter().zip(&sums) {
+        sum_w.set(k, b.w);
+    }
     let mut peaks: Vec<((i64, i64, i64), Bin)> = keys
         .iter()
-        .filter(|&&k| {
-            let w = sums[&k].w;
+        .zip(&sums)
+        .filter(|&(&k, b)| {
+            let w = b.w;
             (-1..=1).all(|ds| {
                 (-1..=1).all(|dx| {
                     (-1..=1).all(|dy| {
                         let q = (k.0 + ds, k.1 + dx, k.2 + dy);
-                        q == k || sums.get(&q).is_none_or(|b| b.w < w || (b.w == w && q > k))
+                        q == k || sum_w.get(q).is_none_or(|bw| bw < w || (bw == w && q > k))
                     })
                 })
             })
         })
-        .map(|&k| (k, sums[&k]))
+        .map(|(&k, &b)| (k, b))
         .collect();
     peaks.sort_by(|a, b| b.1.w.total_cmp(&a.1.w).then(a.0.cmp(&b.0)));
     let mref = [model.width / 2.0, model.height / 2.0];
@@ -258,6 +379,50 @@ mod tests {
                 "{max_deg}°: {kept} one way, {both} both, {out} out"
             );
         }
+    }
+
+    /// Bins inside a layer and outside every layer (another scale bin, or beyond a layer's
+    /// cells) hold their values alike, and the keys list each voted bin once.
+    #[test]
+    fn vote_bins_keep_every_vote_inside_and_outside_their_layers() {
+        // Scale bins 0 and 1; layer 0 over cells x 2..=4, y -1..=0; layer 1 over none.
+        let mut bins: Bins<Bin> = Bins::new(0..2, |sb| {
+            if sb == 0 {
+                [2, 4, -1, 0]
+            } else {
+                [0, -1, 0, -1]
+            }
+        });
+        let keys = [
+            (0, 2, -1),
+            (0, 4, 0),
+            (0, 5, 0),
+            (1, 0, 0),
+            (-3, 2, -1),
+            (0, 3, -1),
+        ];
+        for (n, &k) in keys.iter().enumerate() {
+            for _ in 0..=n {
+                bins.entry(k).w += 1.0;
+            }
+        }
+        for (n, &k) in keys.iter().enumerate() {
+            assert_eq!(bins.get(k).map(|b| b.w), Some(n as f64 + 1.0), "{k:?}");
+        }
+        assert!(bins.get((0, 3, 0)).is_none() && bins.get((2, 0, 0)).is_none());
+        let mut got = bins.keys();
+        got.sort_unstable();
+        let mut want = keys.to_vec();
+        want.sort_unstable();
+        assert_eq!(got, want);
+        let mut w: Bins<f64> = bins.like();
+        assert!(w.keys().is_empty());
+        w.set((0, 5, 0), 2.5);
+        w.set((0, 4, 0), 1.5);
+        assert_eq!(
+            (w.get((0, 5, 0)), w.get((0, 4, 0)), w.get((0, 2, -1))),
+            (Some(2.5), Some(1.5), None)
+        );
     }
 
     /// Center points of the model's own outline, drawn as segments at a known placement,
