@@ -51,15 +51,25 @@ struct Bins<T> {
     outside: HashMap<(i64, i64, i64), T>,
 }
 
+/// Most cells of one dense layer. With the default scale range a layer has some 10^4 cells
+/// whatever the image's size (the smallest cell is a fixed share of the image's height); a
+/// tiny `scale_min` would ask for far more, and such a layer's votes go to the map instead.
+const MAX_LAYER_CELLS: i64 = 1 << 20;
+
 impl<T: Copy> Bins<T> {
     /// Layers for the scale bins `sbs`, each over the cells `[x0, x1] x [y0, y1]` that
-    /// `bounds` gives it.
+    /// `bounds` gives it (none when that is over [`MAX_LAYER_CELLS`]).
     fn new(sbs: std::ops::Range<i64>, bounds: impl Fn(i64) -> [i64; 4]) -> Self {
         let mut layers = Vec::new();
         let mut n = 0usize;
         for sb in sbs.clone() {
             let [x0, x1, y0, y1] = bounds(sb);
             let (w, h) = ((x1 - x0 + 1).max(0), (y1 - y0 + 1).max(0));
+            let (w, h) = if w.saturating_mul(h) > MAX_LAYER_CELLS {
+                (0, 0)
+            } else {
+                (w, h)
+            };
             layers.push((x0, y0, w, h, n));
             n += (w * h) as usize;
         }
@@ -423,6 +433,12 @@ mod tests {
             (w.get((0, 5, 0)), w.get((0, 4, 0)), w.get((0, 2, -1))),
             (Some(2.5), Some(1.5), None)
         );
+        // A layer larger than the bound is not allocated; its votes are kept all the same.
+        let mut big: Bins<Bin> = Bins::new(0..1, |_| [0, 1 << 11, 0, 1 << 11]);
+        assert!(big.cells.is_empty());
+        big.entry((0, 7, 9)).w += 2.0;
+        assert_eq!(big.get((0, 7, 9)).map(|b| b.w), Some(2.0));
+        assert_eq!(big.keys(), vec![(0, 7, 9)]);
     }
 
     /// Center points of the model's own outline, drawn as segments at a known placement,
