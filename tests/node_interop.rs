@@ -23,6 +23,37 @@ fn style(p: &NodeParams) -> MarkerStyle {
     }
 }
 
+/// Serves `frames` to a node in namespace `/t<domain>` that takes compressed images too
+/// (`use_compressed`), through the rclpy peer listening to its markers: the peer's report and
+/// the node's log.
+fn serve_compressed(
+    py: &std::path::Path,
+    domain: u16,
+    dir: &std::path::Path,
+    frames: &[PeerFrame],
+) -> (serde_json::Value, String) {
+    let ns = format!("/t{domain}");
+    let m = manifest(
+        dir,
+        frames,
+        json!({
+            "image_topic": format!("{ns}/image"),
+            "compressed_topic": format!("{ns}/image/compressed"),
+            "listen": {"markers": format!("{ns}/contour_grouping/markers")},
+        }),
+    );
+    let ns_arg = format!("__ns:={ns}");
+    let node = NodeProc::start(
+        domain,
+        dir,
+        &["--ros-args", "-r", &ns_arg, "-p", "use_compressed:=true"],
+    );
+    let out = dir.join("out.json");
+    run_peer(py, "node_peer.py", domain, &[&m, &out], &node);
+    let log = node.stop();
+    (read_json(&out), log)
+}
+
 #[test]
 fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
     const D: u16 = 41;
@@ -136,29 +167,7 @@ fn png_compressed_images_are_served_like_raw_ones() {
             PeerFrame::compressed("mono8; png compressed", png(&s.image), stamp(D, i as u32))
         })
         .collect();
-    let m = manifest(
-        dir.path(),
-        &frames,
-        json!({
-            "image_topic": "/t42/image", "compressed_topic": "/t42/image/compressed",
-            "listen": {"markers": "/t42/contour_grouping/markers"},
-        }),
-    );
-    let node = NodeProc::start(
-        D,
-        dir.path(),
-        &[
-            "--ros-args",
-            "-r",
-            "__ns:=/t42",
-            "-p",
-            "use_compressed:=true",
-        ],
-    );
-    let out = dir.path().join("out.json");
-    run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
-    let log = node.stop();
-    let got = read_json(&out);
+    let (got, log) = serve_compressed(&py, D, dir.path(), &frames);
     assert_eq!(got["unanswered"], json!([]), "{log}");
     for (f, scene) in frames.iter().zip(&scenes) {
         let (result, _) = expected(&Params::default(), "bottle", &scene.image);
@@ -339,29 +348,7 @@ fn bad_frames_are_skipped_counted_and_logged_once() {
         )),
         PeerFrame::mono8(&scene, next()),
     ];
-    let m = manifest(
-        dir.path(),
-        &frames,
-        json!({
-            "image_topic": "/t44/image", "compressed_topic": "/t44/image/compressed",
-            "listen": {"markers": "/t44/contour_grouping/markers"},
-        }),
-    );
-    let node = NodeProc::start(
-        D,
-        dir.path(),
-        &[
-            "--ros-args",
-            "-r",
-            "__ns:=/t44",
-            "-p",
-            "use_compressed:=true",
-        ],
-    );
-    let out = dir.path().join("out.json");
-    run_peer(&py, "node_peer.py", D, &[&m, &out], &node);
-    let log = node.stop();
-    let got = read_json(&out);
+    let (got, log) = serve_compressed(&py, D, dir.path(), &frames);
     assert_eq!(
         got["unanswered"],
         json!([]),
