@@ -871,6 +871,14 @@ mod tests {
     }
 
     #[test]
+    fn shipped_photos_preset_changes_only_the_smoothing_before_canny() {
+        let photos = Params::from_yaml(include_str!("../config/photos.yaml")).unwrap();
+        let mut expected = Params::default();
+        expected.edges.blur_sigma = 3.2;
+        assert_eq!(photos, expected);
+    }
+
+    #[test]
     fn unknown_key_is_named() {
         let err = Params::from_yaml("filter:\n  partcles: 5\n").unwrap_err();
         let msg = err.to_string();
