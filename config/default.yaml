@@ -92,6 +92,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   strength_reference: 0.9   # ... strength relative to this quantile of the frame's segment strengths (0 = absolute)
   symmetry_weight: 0.65     # final score x (1 - this + this * share of the placed skeleton backed by center points; paths: geometric mean)
   overshoot_weight: 0.45    # final score x (1 - this * share of the backing segments' length running on past the outline)
+  region_power: 0.1         # with a colour image: final score x (chi2 + 0.001)^this, chi2 = colour contrast of the contour's region against its surround (0 = off)
+  region_ring: 0.15         # ... the surround: pixels outside the contour's region within this * box diagonal
   clutter_power: 1.0        # final score x (1 - clutter)^this: 1 = excess of outline support over clutter, 0 = clutter-normalised
   mirror: false             # also search each model mirrored (handle on the other side), competing in NMS
   upright_seeds: true       # each center point also seeds an upright placement, besides its axis' rotations

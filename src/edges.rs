@@ -75,6 +75,12 @@ impl EdgeMap {
 /// 1-bit, BMP, PNM) as 8-bit gray: 16-bit samples are scaled to 8 bits, colour becomes luma,
 /// alpha is dropped. An unreadable file or an image without pixels is an error naming the file.
 pub fn load_gray(path: &Path) -> Result<GrayImage> {
+    Ok(load_image(path)?.to_luma8())
+}
+
+/// Reads any image the `image` crate decodes, as it is (colour kept): [`load_gray`]'s
+/// checks and errors.
+pub fn load_image(path: &Path) -> Result<image::DynamicImage> {
     let what = path.display().to_string();
     let reader = image::ImageReader::open(path).map_err(|e| Error::io(path, e))?;
     let reader = reader
@@ -87,7 +93,7 @@ pub fn load_gray(path: &Path) -> Result<GrayImage> {
             format!("{}x{} has no pixels", img.width(), img.height()),
         ));
     }
-    Ok(img.to_luma8())
+    Ok(img)
 }
 
 fn check_size(img: &GrayImage, what: &str) -> Result<()> {

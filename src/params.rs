@@ -364,6 +364,14 @@ pub struct DetectionParams {
     /// unchanged at 0.914 (a bottle, a giraffe and a mug more at 0.3 FPPI); 0.35: 0.901,
     /// 0.55: 0.902, 0.65: 0.899 and DR@0.4 0.910.
     pub overshoot_weight: f64,
+    /// Final score times `(χ² + 0.001)^this`, `χ²` the colour contrast of the region the
+    /// grouped contour encloses against its surround ([`crate::grouping::region`]), when the
+    /// frame's colour image is given (`eval` and `detect --image`; 0 = off). An object's
+    /// contour separates two regions, clutter's mostly runs through one.
+    pub region_power: f64,
+    /// The surround of [`Self::region_power`]'s contrast: the pixels outside the contour's
+    /// region within this share of its box diagonal.
+    pub region_ring: f64,
     /// Final score times `(1 − clutter)^this`: the verification's clutter-normalised score
     /// `(s − c) / (1 − c)` becomes the excess of support over clutter `s − c` at 1, stays
     /// normalised at 0.
@@ -509,6 +517,8 @@ impl Default for DetectionParams {
             strength_reference: 0.9,
             symmetry_weight: 0.65,
             overshoot_weight: 0.45,
+            region_power: 0.1,
+            region_ring: 0.15,
             clutter_power: 1.0,
             mirror: false,
             upright_seeds: true,
@@ -776,6 +786,8 @@ impl Params {
         c.positive("detection.vote_cell", d.vote_cell);
         c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
         c.within("detection.overshoot_weight", d.overshoot_weight, 0.0, 1.0);
+        c.within("detection.region_power", d.region_power, 0.0, 4.0);
+        c.positive("detection.region_ring", d.region_ring);
         c.non_negative("detection.clutter_power", d.clutter_power);
         c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
         c.within(

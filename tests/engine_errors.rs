@@ -33,6 +33,20 @@ fn edge_map_of_another_size() {
 }
 
 #[test]
+fn colour_image_of_another_size() {
+    let p = Pipeline::new(Params::default(), vec![bottle()]).unwrap();
+    let (img, colour) = (GrayImage::new(200, 150), image::RgbImage::new(200, 100));
+    let err = p
+        .run_coloured(FrameInput::Image(&img), Some(&colour), &mut NoObserver)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("colour image") && err.contains("200x100"),
+        "{err}"
+    );
+}
+
+#[test]
 fn model_of_the_wrong_version() {
     let mut m = bottle();
     m.format_version = 99;

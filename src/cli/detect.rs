@@ -33,7 +33,8 @@ pub struct DetectArgs {
     /// A given edge-strength map (e.g. ETHZ `*_edges.tif`).
     #[arg(long, value_name = "EDGEMAP", required_unless_present = "image")]
     edges: Option<PathBuf>,
-    /// A gray or colour image: Canny edges (with `--edges`, only shown in the preview).
+    /// A gray or colour image: Canny edges (with `--edges`, the edges come from the map), and
+    /// its colours weigh the detections by region contrast (`detection.region_power`).
     #[arg(long, value_name = "IMG")]
     image: Option<PathBuf>,
     #[command(flatten)]
@@ -118,7 +119,10 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
         .iter()
         .map(|m| load_model(m, &params))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let photo = args.image.as_deref().map(edges::load_gray).transpose()?;
+    // The photograph in gray for the front end, and in colour for the region contrast.
+    let decoded = args.image.as_deref().map(edges::load_image).transpose()?;
+    let photo = decoded.as_ref().map(|d| d.to_luma8());
+    let colour = decoded.as_ref().map(|d| d.to_rgb8());
     let map = args.edges.as_deref().map(edges::load_gray).transpose()?;
     let input = match (&photo, &map) {
         (Some(image), Some(edges)) => FrameInput::ImageAndEdges { image, edges },
@@ -131,7 +135,8 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
     let name = args.image.as_ref().or(args.edges.as_ref());
     let name = name.map_or(String::new(), |p| p.display().to_string());
     let mut viz = args.rerun.start("detect", &name)?;
-    let result = pipeline.run(input, &mut Tee(&mut keep, viz.observer()))?;
+    let result =
+        pipeline.run_coloured(input, colour.as_ref(), &mut Tee(&mut keep, viz.observer()))?;
     viz.finish()?;
     let out = Output {
         width: result.width,

@@ -401,6 +401,27 @@ impl ImageEntry {
         load_gray_sized(&self.image_path, self.width, self.height)
     }
 
+    /// Loads the photograph (`*.jpg`) in colour, for the region contrast of the detections
+    /// ([`crate::grouping::region`]).
+    pub fn load_colour(&self) -> Result<image::RgbImage> {
+        let rgb = image::open(&self.image_path)
+            .map_err(|e| Error::image(self.image_path.display().to_string(), e))?
+            .into_rgb8();
+        if rgb.dimensions() != (self.width, self.height) {
+            return Err(Error::image(
+                self.image_path.display().to_string(),
+                format!(
+                    "is {}x{} but its header said {}x{}",
+                    rgb.width(),
+                    rgb.height(),
+                    self.width,
+                    self.height
+                ),
+            ));
+        }
+        Ok(rgb)
+    }
+
     /// The front end's input for this image: its edge map, or its photograph in gray for
     /// Canny.
     pub fn load_input(&self, source: EdgeSource) -> Result<GrayImage> {

@@ -162,14 +162,24 @@ fn run_image(
     source: EdgeSource,
 ) -> Result<Vec<PairResult>> {
     let loaded = dataset.images[index].load_input(source)?;
+    // The photograph's colours weigh the detections (`detection.region_power`); an image
+    // whose photograph cannot be decoded is still evaluated, without them.
+    let colour = match dataset.images[index].load_colour() {
+        Ok(c) => Some(c),
+        Err(e) => {
+            tracing::warn!(image = %dataset.images[index].id(), "no colour image, region contrast left out: {e}");
+            None
+        }
+    };
     models
         .iter()
         .zip(pipelines)
         .map(|(m, pipeline)| {
             let start = std::time::Instant::now();
             let result = pipeline
-                .run(
+                .run_coloured(
                     FrameInput::gray(&loaded, source == EdgeSource::Given),
+                    colour.as_ref(),
                     &mut NoObserver,
                 )
                 .map_err(|e| Error::input(dataset.images[index].id(), e))?;

@@ -336,6 +336,8 @@ pub fn hypotheses(
             scale: verdict.placement.scale,
             arcs: verify::arc_supports(fd.grid, &outline, &verdict.placement, &check),
             overshoot,
+            // Set after non-maximum suppression, when the frame's colours are known.
+            region: 0.0,
         };
         out.push(Hypothesis { detection, verdict });
         work.times.scoring_ms += lap(&mut mark);

@@ -10,6 +10,7 @@ pub mod elastic;
 pub mod nms;
 pub mod observer;
 pub mod outline;
+pub mod region;
 pub mod seeds;
 pub mod support;
 pub mod trace;
@@ -123,6 +124,10 @@ pub struct Evidence {
     /// (`verify::overshoot`).
     #[serde(default)]
     pub overshoot: f64,
+    /// Colour contrast of the grouped contour's region against its surround
+    /// ([`region::contrast`]); 0 without a colour image.
+    #[serde(default)]
+    pub region: f64,
 }
 
 /// Counts and timing of one frame.
@@ -246,9 +251,33 @@ impl Pipeline {
     /// (Sect. 4) -> one particle set per start and model path (Sects. 3, 5, 6) -> scored,
     /// suppressed detections. Deterministic given `params.seed`.
     pub fn run(&self, input: FrameInput<'_>, observer: &mut dyn Observer) -> Result<FrameResult> {
+        self.run_coloured(input, None, observer)
+    }
+
+    /// [`Pipeline::run`] with the frame's colour image as well (of the frame's size): each
+    /// detection's score is then multiplied by its region contrast to the power
+    /// `detection.region_power` ([`region::contrast`]).
+    pub fn run_coloured(
+        &self,
+        input: FrameInput<'_>,
+        colour: Option<&image::RgbImage>,
+        observer: &mut dyn Observer,
+    ) -> Result<FrameResult> {
         let start = std::time::Instant::now();
         let p = &self.params;
         let (width, height) = input.dimensions()?;
+        if let Some(c) = colour
+            && c.dimensions() != (width, height)
+        {
+            return Err(Error::input(
+                "colour image",
+                format!(
+                    "is {}x{} but the frame is {width}x{height}",
+                    c.width(),
+                    c.height()
+                ),
+            ));
+        }
         let image = match input {
             FrameInput::Image(i) | FrameInput::ImageAndEdges { image: i, .. } => Some(i),
             FrameInput::EdgeMap(_) => None,
@@ -289,7 +318,17 @@ impl Pipeline {
                 ));
             }
             let dets = hyps.into_iter().map(|h| h.detection).collect();
-            detections.extend(nms::suppress(dets, p));
+            let mut kept = nms::suppress(dets, p);
+            if let Some(c) = colour
+                && p.detection.region_power > 0.0
+            {
+                for d in &mut kept {
+                    let chi = region::contrast(c, &d.segments, &d.bbox, p.detection.region_ring);
+                    d.evidence.region = chi;
+                    d.score *= (chi + 1e-3).powf(p.detection.region_power);
+                }
+            }
+            detections.extend(kept);
         }
         detections.sort_by(|a, b| b.score.total_cmp(&a.score));
         observer.detections(&detections);

@@ -1,0 +1,185 @@
+//! Region contrast (beyond the paper): how much the colours inside a grouped contour differ
+//! from those just around it. An object's contour separates two regions; an outline pieced
+//! together from clutter mostly runs through one (the colours differ little across it). The detection's score is multiplied by
+//! `(χ² + 0.001)^detection.region_power` when the frame's colour image is known
+//! ([`super::Pipeline::run_coloured`]).
+
+use image::{GrayImage, Luma, RgbImage};
+use imageproc::distance_transform::euclidean_squared_distance_transform;
+use imageproc::drawing::draw_polygon_mut;
+use imageproc::point::Point;
+
+use crate::segments::Segment;
+
+/// Colour levels per channel of the histograms (8 levels: 512 bins).
+const LEVELS: usize = 8;
+
+/// The χ² distance, `½ Σ (a − b)² / (a + b)`, between two histograms normalised to sum 1:
+/// 0 for equal ones, 1 for disjoint ones.
+fn chi2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| **x + **y > 0.0)
+        .map(|(x, y)| (x - y) * (x - y) / (x + y))
+        .sum::<f64>()
+        * 0.5
+}
+
+/// The region contrast of a grouped contour: the χ² distance between the colour histogram
+/// (8 levels a channel) of the region it encloses and that of its surround, the pixels
+/// outside that region within `ring` times the diagonal of `bbox`. The region is the polygon
+/// through the segments' end points in contour order (filled even-odd, so a concave
+/// outline, a giraffe's neck and legs, keeps its shape). 0 when the polygon has fewer than
+/// three corners or either region has no pixel.
+pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: f64) -> f64 {
+    let corners: Vec<Point<f64>> = segments
+        .iter()
+        .flat_map(|s| [s.a, s.b])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .map(|p| Point::new(p[0], p[1]))
+        .collect();
+    if corners.len() < 3 {
+        return 0.0;
+    }
+    let (w, h) = (colour.width() as f64, colour.height() as f64);
+    let r = ring * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1]);
+    // The window: the polygon's box grown by the ring, within the image.
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for p in &corners {
+        (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
+    }
+    let x0 = (x0 - r).floor().clamp(0.0, w) as u32;
+    let y0 = (y0 - r).floor().clamp(0.0, h) as u32;
+    let x1 = (x1 + r).ceil().clamp(0.0, w) as u32;
+    let y1 = (y1 + r).ceil().clamp(0.0, h) as u32;
+    if x1 <= x0 || y1 <= y0 {
+        return 0.0;
+    }
+    let mut inside = GrayImage::new(x1 - x0, y1 - y0);
+    let mut poly: Vec<Point<i32>> = corners
+        .iter()
+        .map(|p| {
+            Point::new(
+                (p.x - x0 as f64).round() as i32,
+                (p.y - y0 as f64).round() as i32,
+            )
+        })
+        .collect();
+    poly.dedup();
+    while poly.len() > 1 && poly.first() == poly.last() {
+        poly.pop();
+    }
+    if poly.len() < 3 {
+        return 0.0;
+    }
+    draw_polygon_mut(&mut inside, &poly, Luma([255]));
+    let d2 = euclidean_squared_distance_transform(&inside);
+    let bins = LEVELS * LEVELS * LEVELS;
+    let (mut hin, mut hout) = (vec![0.0; bins], vec![0.0; bins]);
+    let bin = |c: &image::Rgb<u8>| {
+        let q = |v: u8| v as usize * LEVELS / 256;
+        (q(c[0]) * LEVELS + q(c[1])) * LEVELS + q(c[2])
+    };
+    let r2 = r * r;
+    for (x, y, v) in inside.enumerate_pixels() {
+        let c = colour.get_pixel(x0 + x, y0 + y);
+        if v[0] > 0 {
+            hin[bin(c)] += 1.0;
+        } else if d2.get_pixel(x, y)[0] <= r2 {
+            hout[bin(c)] += 1.0;
+        }
+    }
+    let (nin, nout): (f64, f64) = (hin.iter().sum(), hout.iter().sum());
+    if nin == 0.0 || nout == 0.0 {
+        return 0.0;
+    }
+    hin.iter_mut().for_each(|v| *v /= nin);
+    hout.iter_mut().for_each(|v| *v /= nout);
+    chi2(&hin, &hout)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The four sides of the square `[40, 80] x [40, 80]` as segments.
+    fn square() -> Vec<Segment> {
+        let c = [[40.0, 40.0], [80.0, 40.0], [80.0, 80.0], [40.0, 80.0]];
+        (0..4).map(|i| Segment::new(c[i], c[(i + 1) % 4])).collect()
+    }
+
+    #[test]
+    fn a_contour_around_a_coloured_patch_contrasts_and_one_in_a_plain_region_does_not() {
+        let segs = square();
+        let bbox = [40.0, 40.0, 80.0, 80.0];
+        let plain = RgbImage::from_pixel(120, 120, image::Rgb([30, 60, 200]));
+        let mut patch = plain.clone();
+        for y in 40..80 {
+            for x in 40..80 {
+                patch.put_pixel(x, y, image::Rgb([220, 40, 20]));
+            }
+        }
+        let on_patch = contrast(&patch, &segs, &bbox, 0.15);
+        let on_plain = contrast(&plain, &segs, &bbox, 0.15);
+        assert!(on_patch > 0.9, "{on_patch}");
+        assert!(on_plain < 1e-12, "{on_plain}");
+        // Half the patch: the contour straddles two regions, and contrasts less.
+        let mut half = plain.clone();
+        for y in 40..80 {
+            for x in 0..60 {
+                half.put_pixel(x, y, image::Rgb([220, 40, 20]));
+            }
+        }
+        let straddling = contrast(&half, &segs, &bbox, 0.15);
+        assert!(
+            straddling > 0.05 && straddling < on_patch - 0.3,
+            "{straddling}"
+        );
+    }
+
+    #[test]
+    fn a_concave_contour_leaves_its_notch_to_the_surround() {
+        // An L of red on blue: the notch at the L's corner is blue, outside the contour.
+        let c = [
+            [40.0, 40.0],
+            [80.0, 40.0],
+            [80.0, 60.0],
+            [60.0, 60.0],
+            [60.0, 80.0],
+            [40.0, 80.0],
+        ];
+        let segs: Vec<Segment> = (0..6).map(|i| Segment::new(c[i], c[(i + 1) % 6])).collect();
+        let mut img = RgbImage::from_pixel(120, 120, image::Rgb([30, 60, 200]));
+        for y in 40..80 {
+            for x in 40..80 {
+                if x < 60 || y < 60 {
+                    img.put_pixel(x, y, image::Rgb([220, 40, 20]));
+                }
+            }
+        }
+        // Its convex hull would hold the notch, a quarter of blue inside: about 0.6. (The
+        // fill takes the border rows too, which is blue here: not quite 1.)
+        let chi = contrast(&img, &segs, &[40.0, 40.0, 80.0, 80.0], 0.15);
+        assert!(chi > 0.8, "{chi}");
+    }
+
+    #[test]
+    fn a_degenerate_contour_has_no_contrast() {
+        let img = RgbImage::from_pixel(50, 50, image::Rgb([10, 10, 10]));
+        let one = [Segment::new([5.0, 5.0], [30.0, 30.0])];
+        assert_eq!(contrast(&img, &one, &[5.0, 5.0, 30.0, 30.0], 0.15), 0.0);
+        assert_eq!(contrast(&img, &[], &[0.0; 4], 0.15), 0.0);
+        // Wholly off the image.
+        let off: Vec<Segment> = square()
+            .iter()
+            .map(|s| Segment::new([s.a[0] + 500.0, s.a[1]], [s.b[0] + 500.0, s.b[1]]))
+            .collect();
+        assert_eq!(contrast(&img, &off, &[540.0, 40.0, 580.0, 80.0], 0.15), 0.0);
+    }
+
+    #[test]
+    fn chi2_is_zero_for_equal_and_one_for_disjoint_histograms() {
+        assert_eq!(chi2(&[0.5, 0.5, 0.0], &[0.5, 0.5, 0.0]), 0.0);
+        assert!((chi2(&[1.0, 0.0], &[0.0, 1.0]) - 1.0).abs() < 1e-12);
+    }
+}
