@@ -11,6 +11,9 @@
 #                        median 322 ms per image-model pair on that (slow) VM
 #   this preset:         mean DR@0.4 FPPI 0.762, AP 0.658, boundary P / R 0.769 / 0.664,
 #                        median 142 ms per pair (seeds 2 and 3, earlier: 0.764, 0.767)
+#   with the region contrast of the detections (detection.region_power, which eval uses
+#   with the photographs' colours; later the same night, side by side again):
+#     defaults 0.742, AP 0.653, 266 ms a pair; this preset 0.773, AP 0.695, 123 ms
 # It is not the default because the synthetic scenes' small or faint objects lose edges to
 # it: with blur 3.2 as the default, two tests of tests/engine_synth.rs fail (the bottle at
 # half scale, and the bottles with 30% of the outline faded; checked 2026-12-21). ETHZ's own
