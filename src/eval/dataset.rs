@@ -404,22 +404,7 @@ impl ImageEntry {
     /// Loads the photograph (`*.jpg`) in colour, for the region contrast of the detections
     /// ([`crate::grouping::region`]).
     pub fn load_colour(&self) -> Result<image::RgbImage> {
-        let rgb = image::open(&self.image_path)
-            .map_err(|e| Error::image(self.image_path.display().to_string(), e))?
-            .into_rgb8();
-        if rgb.dimensions() != (self.width, self.height) {
-            return Err(Error::image(
-                self.image_path.display().to_string(),
-                format!(
-                    "is {}x{} but its header said {}x{}",
-                    rgb.width(),
-                    rgb.height(),
-                    self.width,
-                    self.height
-                ),
-            ));
-        }
-        Ok(rgb)
+        Ok(open_sized(&self.image_path, self.width, self.height)?.into_rgb8())
     }
 
     /// The front end's input for this image: its edge map, or its photograph in gray for
@@ -480,20 +465,23 @@ impl ImageEntry {
 }
 
 fn load_gray_sized(path: &Path, width: u32, height: u32) -> Result<GrayImage> {
-    let gray = image::open(path)
-        .map_err(|e| Error::image(path.display().to_string(), e))?
-        .into_luma8();
-    if gray.dimensions() != (width, height) {
+    Ok(open_sized(path, width, height)?.into_luma8())
+}
+
+/// Decodes `path`, which must be `width` x `height` (the size its image's header gave).
+fn open_sized(path: &Path, width: u32, height: u32) -> Result<image::DynamicImage> {
+    let img = image::open(path).map_err(|e| Error::image(path.display().to_string(), e))?;
+    if img.width() != width || img.height() != height {
         return Err(Error::image(
             path.display().to_string(),
             format!(
                 "is {}x{} but its image is {width}x{height}",
-                gray.width(),
-                gray.height()
+                img.width(),
+                img.height()
             ),
         ));
     }
-    Ok(gray)
+    Ok(img)
 }
 
 /// The gray level covering most pixels (the outline files' background is not always 0).

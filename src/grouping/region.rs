@@ -1,8 +1,8 @@
 //! Region contrast (beyond the paper): how much the colours inside a grouped contour differ
 //! from those just around it. An object's contour separates two regions; an outline pieced
-//! together from clutter mostly runs through one (the colours differ little across it). The detection's score is multiplied by
-//! `(χ² + 0.001)^detection.region_power` when the frame's colour image is known
-//! ([`super::Pipeline::run_coloured`]).
+//! together from clutter mostly runs through one (the colours differ little across it). The
+//! detection's score is multiplied by `(χ² + 0.001)^detection.region_power` when the
+//! frame's colour image is known ([`super::Pipeline::run_coloured`]).
 
 use image::{GrayImage, Luma, RgbImage};
 use imageproc::distance_transform::euclidean_squared_distance_transform;
