@@ -9,9 +9,10 @@
 mod common;
 mod node_util;
 
-use contour_grouping::Params;
+use contour_grouping::grouping::FrameResult;
 use contour_grouping::interfaces::{MarkerStyle, walk_path};
 use contour_grouping::ros::NodeParams;
+use contour_grouping::{FrameInput, Params};
 use node_util::*;
 use serde_json::json;
 
@@ -67,7 +68,8 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
         .enumerate()
         .map(|(i, s)| PeerFrame::mono8(s, stamp(D, i as u32)))
         .collect();
-    // The first scene once more as rgb8 and bgra8: gray (v, v, v) has luma v, the same input.
+    // The first scene once more as rgb8 and bgra8: gray (v, v, v) has luma v, the same input
+    // to the engine, and the node has the colour image for the region contrast as well.
     let gray = &scenes[0].image;
     let (w, h) = gray.dimensions();
     let rgb: Vec<u8> = gray.as_raw().iter().flat_map(|&v| [v, v, v]).collect();
@@ -103,9 +105,23 @@ fn raw_images_give_markers_particles_and_path_with_the_image_stamp() {
     let params = Params::default();
     let np = NodeParams::default();
     let mut truth_checked = 0;
+    let as_colour = image::DynamicImage::ImageLuma8(gray.clone()).to_rgb8();
+    let (gray_only, _) = expected(&params, "bottle", gray);
+    let (coloured, coloured_particles) =
+        expected_coloured(&params, "bottle", FrameInput::Image(gray), Some(&as_colour));
+    let score = |r: &FrameResult| r.detections.first().map(|d| d.score);
+    assert_ne!(
+        score(&gray_only),
+        score(&coloured),
+        "the region contrast must change the colour frames' scores, or this test shows nothing"
+    );
     for (i, f) in frames.iter().enumerate() {
         let scene = if i < 3 { &scenes[i] } else { &scenes[0] };
-        let (result, n_particles) = expected(&params, "bottle", &scene.image);
+        let (result, n_particles) = if i < 3 {
+            expected(&params, "bottle", &scene.image)
+        } else {
+            (coloured.clone(), coloured_particles)
+        };
         check_markers(&got, &f.header(), &result, &style(&np));
         truth_checked += usize::from(check_truth(scene, &result, 0.1));
         let want = json!([f.stamp.sec, f.stamp.nanosec]);

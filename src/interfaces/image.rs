@@ -1,8 +1,9 @@
-//! `sensor_msgs/Image` and `sensor_msgs/CompressedImage` to the gray image the pipeline takes,
-//! and back (mono8) for the debug image. Every way a message can be unusable is an error that
-//! says which field is wrong.
+//! `sensor_msgs/Image` and `sensor_msgs/CompressedImage` to the gray image the pipeline takes
+//! (with the colour image too when the message has colour, for the region contrast of
+//! [`crate::grouping::region`]), and back (mono8) for the debug image. Every way a message can
+//! be unusable is an error that says which field is wrong.
 
-use image::{GrayImage, ImageFormat, ImageReader};
+use image::{GrayImage, ImageFormat, ImageReader, RgbImage};
 
 use super::msg::{CompressedImage, Header, Image};
 use crate::error::{Error, Result};
@@ -95,12 +96,24 @@ fn check_size(what: &str, width: u32, height: u32, limits: ImageLimits) -> Resul
     Ok(())
 }
 
-/// A raw `sensor_msgs/Image` (mono8, mono16, rgb8, bgr8, rgba8, bgra8) as 8-bit gray.
+/// A decoded image message: the gray image the pipeline runs on and, when the message has
+/// colour, the colour image ([`crate::grouping::Pipeline::run_coloured`] scores each detection
+/// by its region's colour contrast with it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecodedImage {
+    pub gray: GrayImage,
+    /// `Some` for rgb8, bgr8, rgba8, bgra8 and for colour PNG or JPEG data (alpha dropped);
+    /// `None` for mono8, mono16 and gray PNG or JPEG.
+    pub colour: Option<RgbImage>,
+}
+
+/// A raw `sensor_msgs/Image` (mono8, mono16, rgb8, bgr8, rgba8, bgra8) as 8-bit gray, and as
+/// RGB when it has colour.
 ///
 /// Colour becomes Rec. 709 luma; mono16 keeps its high byte (`is_bigendian` honoured).
 /// `step` may exceed `width * bytes_per_pixel` (row padding) but `step * height` must equal
 /// `data.len()`.
-pub fn decode_image(msg: &Image, limits: ImageLimits) -> Result<GrayImage> {
+pub fn decode_image(msg: &Image, limits: ImageLimits) -> Result<DecodedImage> {
     let what = "sensor_msgs/Image";
     let enc = Encoding::parse(&msg.encoding).ok_or_else(|| {
         Error::image(
@@ -135,6 +148,10 @@ pub fn decode_image(msg: &Image, limits: ImageLimits) -> Result<GrayImage> {
         ));
     }
     let mut gray = Vec::with_capacity(w * h);
+    let mut rgb = match enc {
+        Encoding::Color { .. } => Vec::with_capacity(3 * w * h),
+        _ => Vec::new(),
+    };
     for line in msg.data.chunks_exact(step) {
         let px = &line[..row];
         match enc {
@@ -144,18 +161,31 @@ pub fn decode_image(msg: &Image, limits: ImageLimits) -> Result<GrayImage> {
                     .map(|p| if msg.is_bigendian != 0 { p[0] } else { p[1] }),
             ),
             Encoding::Color { bpp, r, g, b } => {
-                gray.extend(px.chunks_exact(bpp).map(|p| luma(p[r], p[g], p[b])))
+                for p in px.chunks_exact(bpp) {
+                    gray.push(luma(p[r], p[g], p[b]));
+                    rgb.extend_from_slice(&[p[r], p[g], p[b]]);
+                }
             }
         }
     }
-    GrayImage::from_raw(msg.width, msg.height, gray)
-        .ok_or_else(|| Error::image(what, "internal size mismatch"))
+    let mismatch = || Error::image(what, "internal size mismatch");
+    let colour = match enc {
+        Encoding::Color { .. } => {
+            Some(RgbImage::from_raw(msg.width, msg.height, rgb).ok_or_else(mismatch)?)
+        }
+        _ => None,
+    };
+    Ok(DecodedImage {
+        gray: GrayImage::from_raw(msg.width, msg.height, gray).ok_or_else(mismatch)?,
+        colour,
+    })
 }
 
-/// A `sensor_msgs/CompressedImage` (png or jpeg, as `format` says) as 8-bit gray.
+/// A `sensor_msgs/CompressedImage` (png or jpeg, as `format` says) as 8-bit gray, and as RGB
+/// when the data has colour.
 ///
 /// The size is checked against `limits` from the file header before the pixels are decoded.
-pub fn decode_compressed(msg: &CompressedImage, limits: ImageLimits) -> Result<GrayImage> {
+pub fn decode_compressed(msg: &CompressedImage, limits: ImageLimits) -> Result<DecodedImage> {
     let what = "sensor_msgs/CompressedImage";
     let f = msg.format.to_ascii_lowercase();
     let format = if f.contains("png") {
@@ -178,7 +208,10 @@ pub fn decode_compressed(msg: &CompressedImage, limits: ImageLimits) -> Result<G
     check_size(what, w, h, limits)?;
     let img = image::load_from_memory_with_format(&msg.data, format)
         .map_err(|e| Error::image(what, format!("corrupt {format:?} data: {e}")))?;
-    Ok(img.to_luma8())
+    Ok(DecodedImage {
+        gray: img.to_luma8(),
+        colour: img.color().has_color().then(|| img.to_rgb8()),
+    })
 }
 
 /// A gray image as a mono8 `sensor_msgs/Image` with `header`.
@@ -224,15 +257,25 @@ mod tests {
             raw("bgra8", 2, 1, 8, vec![0, 0, 255, 7, 255, 255, 255, 7]),
         ];
         for c in cases {
-            let g = decode_image(&c, LIMITS).unwrap();
-            assert_eq!(g.as_raw().as_slice(), want, "{}", c.encoding);
+            let d = decode_image(&c, LIMITS).unwrap();
+            assert_eq!(d.gray.as_raw().as_slice(), want, "{}", c.encoding);
+            // The colour keeps its channels in RGB order whatever the encoding's order.
+            let colour = d.colour.expect("a colour encoding gives the colour image");
+            assert_eq!(
+                colour.as_raw().as_slice(),
+                [255, 0, 0, 255, 255, 255],
+                "{}",
+                c.encoding
+            );
         }
         let m = decode_image(&raw("mono8", 2, 1, 3, vec![54, 255, 0]), LIMITS).unwrap();
-        assert_eq!(m.as_raw().as_slice(), [54, 255]);
+        assert_eq!(m.gray.as_raw().as_slice(), [54, 255]);
+        assert_eq!(m.colour, None);
         let mut le = raw("mono16", 1, 1, 2, vec![0x34, 0x12]);
-        assert_eq!(decode_image(&le, LIMITS).unwrap().as_raw()[0], 0x12);
+        assert_eq!(decode_image(&le, LIMITS).unwrap().gray.as_raw()[0], 0x12);
         le.is_bigendian = 1;
-        assert_eq!(decode_image(&le, LIMITS).unwrap().as_raw()[0], 0x34);
+        let be = decode_image(&le, LIMITS).unwrap();
+        assert_eq!((be.gray.as_raw()[0], be.colour), (0x34, None));
     }
 
     #[test]
@@ -256,7 +299,8 @@ mod tests {
             data: png.clone(),
             ..CompressedImage::default()
         };
-        assert_eq!(decode_compressed(&msg, LIMITS).unwrap(), gray);
+        let d = decode_compressed(&msg, LIMITS).unwrap();
+        assert_eq!((&d.gray, &d.colour), (&gray, &None));
         let mut jpg = Vec::new();
         gray.write_to(&mut std::io::Cursor::new(&mut jpg), ImageFormat::Jpeg)
             .unwrap();
@@ -265,7 +309,10 @@ mod tests {
             data: jpg,
             ..CompressedImage::default()
         };
-        assert_eq!(decode_compressed(&j, LIMITS).unwrap().dimensions(), (8, 6));
+        assert_eq!(
+            decode_compressed(&j, LIMITS).unwrap().gray.dimensions(),
+            (8, 6)
+        );
         let mut bad = msg.clone();
         bad.data.truncate(png.len() / 2);
         let err = decode_compressed(&bad, LIMITS).unwrap_err().to_string();
@@ -291,6 +338,39 @@ mod tests {
     fn gray_round_trips_through_mono8() {
         let gray = GrayImage::from_fn(5, 3, |x, y| image::Luma([(x + 10 * y) as u8]));
         let msg = gray_to_image(&Header::default(), &gray);
-        assert_eq!(decode_image(&msg, LIMITS).unwrap(), gray);
+        assert_eq!(decode_image(&msg, LIMITS).unwrap().gray, gray);
+    }
+
+    #[test]
+    fn colour_png_and_jpeg_keep_their_colour() {
+        let rgb = RgbImage::from_fn(8, 6, |x, y| {
+            image::Rgb([(x * 30) as u8, 200, (y * 40) as u8])
+        });
+        for (f, name) in [
+            (ImageFormat::Png, "rgb8; png compressed"),
+            (ImageFormat::Jpeg, "jpeg"),
+        ] {
+            let mut data = Vec::new();
+            rgb.write_to(&mut std::io::Cursor::new(&mut data), f)
+                .unwrap();
+            let msg = CompressedImage {
+                format: name.into(),
+                data,
+                ..CompressedImage::default()
+            };
+            let d = decode_compressed(&msg, LIMITS).unwrap();
+            let colour = d.colour.expect(name);
+            assert_eq!(colour.dimensions(), (8, 6));
+            if f == ImageFormat::Png {
+                assert_eq!(colour, rgb);
+                assert_eq!(
+                    d.gray,
+                    image::DynamicImage::ImageRgb8(rgb.clone()).to_luma8()
+                );
+            } else {
+                // Lossy, but the green channel stays far above the others' mean.
+                assert!(colour.get_pixel(4, 3)[1] > 150, "{name}");
+            }
+        }
     }
 }

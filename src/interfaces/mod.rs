@@ -20,7 +20,7 @@ use serde::de::DeserializeOwned;
 
 use crate::error::{Error, Result};
 
-pub use self::image::{ImageLimits, decode_compressed, decode_image, gray_to_image};
+pub use self::image::{DecodedImage, ImageLimits, decode_compressed, decode_image, gray_to_image};
 pub use contour::{ContourArray, ContourDetection, ContourSegment, SkeletonPoint};
 pub use markers::{MarkerStyle, frame_markers, head_pose, particle_poses, walk_path};
 pub use msg::{

@@ -7,15 +7,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use image::GrayImage;
-
 use super::reader::{ChannelInfo, RawMessage, SchemaInfo, TopicInfo};
 use super::rosbag2::{QosProfile, qos_yaml};
 use crate::error::{Error, Result};
 use crate::grouping::{FrameInput, NoObserver, Observer, Pipeline};
 use crate::interfaces::{
-    self, CompressedImage, ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle,
-    RosMessage,
+    self, CompressedImage, ContourArray, DecodedImage, Header, Image, ImageLimits, MarkerArray,
+    MarkerStyle, RosMessage,
 };
 
 /// Schema name of raw images.
@@ -209,24 +207,25 @@ impl Skip {
     }
 }
 
-/// Decodes an image message (raw or compressed, by its schema) to its header and gray image.
+/// Decodes an image message (raw or compressed, by its schema) to its header and its gray
+/// (and, with colour, RGB) image.
 pub fn decode_frame(
     message: &RawMessage,
     limits: ImageLimits,
-) -> std::result::Result<(Header, GrayImage), Skip> {
+) -> std::result::Result<(Header, DecodedImage), Skip> {
     let name = message.channel.type_name();
     if name == IMAGE_TYPE {
         let img: Image =
             interfaces::from_cdr(&message.data).map_err(|e| Skip::new("undecodable CDR", e))?;
-        let gray =
+        let decoded =
             interfaces::decode_image(&img, limits).map_err(|e| Skip::new("unusable image", e))?;
-        Ok((img.header, gray))
+        Ok((img.header, decoded))
     } else if name == COMPRESSED_TYPE {
         let img: CompressedImage =
             interfaces::from_cdr(&message.data).map_err(|e| Skip::new("undecodable CDR", e))?;
-        let gray = interfaces::decode_compressed(&img, limits)
+        let decoded = interfaces::decode_compressed(&img, limits)
             .map_err(|e| Skip::new("unusable image", e))?;
-        Ok((img.header, gray))
+        Ok((img.header, decoded))
     } else {
         Err(Skip::new("not an image", name))
     }
@@ -249,10 +248,16 @@ pub fn process_frame_observed(
     settings: &FrameSettings,
     observer: &mut dyn Observer,
 ) -> std::result::Result<FrameOutput, Skip> {
-    let (header, gray) = decode_frame(message, settings.limits)?;
+    let (header, DecodedImage { gray, colour }) = decode_frame(message, settings.limits)?;
     observer.set_stamp(header.stamp.as_nanos());
+    // An edge map carries no colours to compare across the contour.
+    let colour = colour.as_ref().filter(|_| !settings.edge_map_input);
     let result = pipeline
-        .run(FrameInput::gray(&gray, settings.edge_map_input), observer)
+        .run_coloured(
+            FrameInput::gray(&gray, settings.edge_map_input),
+            colour,
+            observer,
+        )
         .map_err(|e| Skip::new("pipeline error", e))?;
     let contours = ContourArray::from_result(&header, &result);
     let markers = interfaces::frame_markers(&header, &result, &settings.style);
@@ -310,20 +315,25 @@ mod tests {
         assert_eq!(two[1].contours, "/cg/b/image/contours");
     }
 
-    /// A frame that is an edge map (the object's outline, one pixel wide) is thresholded
-    /// with `edge_map_input`: the results are the pipeline's on that edge map, not on Canny's
-    /// edges of it as a photograph.
-    #[test]
-    fn edge_map_frames_are_thresholded_not_cannied() {
+    /// A 240x200 scene with one upright bottle.
+    fn bottle_scene() -> crate::synth::Scene {
         use crate::synth::{Placement, SceneSpec, render};
-        let scene = render(&SceneSpec {
+        render(&SceneSpec {
             width: 240,
             height: 200,
             objects: vec![Placement::upright("bottle", [120.0, 100.0], 150.0)],
             seed: 5,
             ..SceneSpec::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    /// A frame that is an edge map (the object's outline, one pixel wide) is thresholded
+    /// with `edge_map_input`: the results are the pipeline's on that edge map, not on Canny's
+    /// edges of it as a photograph.
+    #[test]
+    fn edge_map_frames_are_thresholded_not_cannied() {
+        let scene = bottle_scene();
         let edges = &scene.outlines[0];
         let header = Header {
             frame_id: "camera".into(),
@@ -362,6 +372,51 @@ mod tests {
             recorded(&as_photo.contours),
             want_msg.detections,
             "Canny on the edge map groups the same"
+        );
+    }
+
+    /// A colour frame (rgb8) gives the engine its colour image too: the recorded detections
+    /// are those of [`Pipeline::run_coloured`], region contrast included, not those of the
+    /// gray image alone.
+    #[test]
+    fn colour_frames_are_scored_with_their_colours() {
+        let scene = bottle_scene();
+        let gray = &scene.image;
+        let header = Header::default();
+        let message = RawMessage {
+            channel: result_channel::<Image>("/camera/image_raw"),
+            sequence: 0,
+            log_time: 0,
+            publish_time: 0,
+            data: crate::replay::bagmaker::encode_frame(
+                gray,
+                &header,
+                crate::replay::bagmaker::FrameFormat::Rgb8,
+            )
+            .unwrap(),
+        };
+        let params = crate::Params::default();
+        let model = crate::model::build_builtin("bottle", &params.model).unwrap();
+        let pipeline = Pipeline::new(params, vec![model]).unwrap();
+        let got = process_frame(&pipeline, &message, &FrameSettings::default()).unwrap();
+        let recorded = interfaces::from_cdr::<ContourArray>(&got.contours)
+            .unwrap()
+            .detections;
+        let colour = image::DynamicImage::ImageLuma8(gray.clone()).to_rgb8();
+        let coloured = pipeline
+            .run_coloured(FrameInput::Image(gray), Some(&colour), &mut NoObserver)
+            .unwrap();
+        let gray_only = pipeline
+            .run(FrameInput::Image(gray), &mut NoObserver)
+            .unwrap();
+        assert!(!coloured.detections.is_empty(), "the bottle is found");
+        let msg =
+            |r: &crate::grouping::FrameResult| ContourArray::from_result(&header, r).detections;
+        assert_eq!(recorded, msg(&coloured));
+        assert_ne!(
+            recorded,
+            msg(&gray_only),
+            "the region contrast changed nothing"
         );
     }
 

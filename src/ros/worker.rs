@@ -15,8 +15,8 @@ use super::stats::Stats;
 use crate::grouping::observer::Tee;
 use crate::grouping::{FrameInput, FrameResult, NoObserver, Observer, Pipeline, StepView};
 use crate::interfaces::{
-    ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose, PoseArray,
-    decode_compressed, decode_image, frame_markers, head_pose, walk_path,
+    ContourArray, DecodedImage, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose,
+    PoseArray, decode_compressed, decode_image, frame_markers, head_pose, walk_path,
 };
 use crate::model::ShapeModel;
 
@@ -165,8 +165,8 @@ pub(super) fn run(
                 decode_compressed(m, limits(&cfg)),
             ),
         };
-        let gray = match decoded {
-            Ok(g) => g,
+        let DecodedImage { gray, colour } = match decoded {
+            Ok(d) => d,
             Err(e) => {
                 stats.error(topic, &e.to_string());
                 continue;
@@ -183,8 +183,11 @@ pub(super) fn run(
         observer.set_stamp(header.stamp.as_nanos());
         // A panic inside the engine is counted like an error and the node keeps serving.
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            pipeline.run(
+            // An edge map carries no colours to compare across the contour.
+            let colour = colour.as_ref().filter(|_| !cfg.node.input_is_edge_map);
+            pipeline.run_coloured(
                 FrameInput::gray(&gray, cfg.node.input_is_edge_map),
+                colour,
                 &mut observer,
             )
         }));

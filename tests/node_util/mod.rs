@@ -282,10 +282,20 @@ pub fn expected(params: &Params, model: &str, gray: &image::GrayImage) -> (Frame
 
 /// [`expected`] on any input (an edge map for the node's `input_is_edge_map`).
 pub fn expected_on(params: &Params, model: &str, input: FrameInput<'_>) -> (FrameResult, usize) {
+    expected_coloured(params, model, input, None)
+}
+
+/// [`expected_on`] with the frame's colour image, as the node has it for a colour encoding.
+pub fn expected_coloured(
+    params: &Params,
+    model: &str,
+    input: FrameInput<'_>,
+    colour: Option<&image::RgbImage>,
+) -> (FrameResult, usize) {
     let m = build_builtin(model, &params.model).unwrap();
     let pipeline = Pipeline::new(params.clone(), vec![m]).unwrap();
     let mut heads = Heads::default();
-    let r = pipeline.run(input, &mut heads).unwrap();
+    let r = pipeline.run_coloured(input, colour, &mut heads).unwrap();
     (r, heads.0.values().map(Vec::len).sum())
 }
 

@@ -98,13 +98,14 @@ pub fn expected(bag: &Path, topics: &[&str], pipeline: &Pipeline) -> Vec<Expecte
         {
             continue;
         }
-        let Ok((header, gray)) = decode_frame(&m, LIMITS) else {
+        let Ok((header, decoded)) = decode_frame(&m, LIMITS) else {
             continue;
         };
         let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             pipeline
-                .run(
-                    FrameInput::Image(&gray),
+                .run_coloured(
+                    FrameInput::Image(&decoded.gray),
+                    decoded.colour.as_ref(),
                     &mut contour_grouping::grouping::NoObserver,
                 )
                 .ok()
