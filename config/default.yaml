@@ -94,6 +94,7 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   overshoot_weight: 0.45    # final score x (1 - this * share of the backing segments' length running on past the outline)
   region_power: 0.1         # with a colour image: final score x (chi2 + 0.001)^this, chi2 = colour contrast of the contour's region against its surround (0 = off)
   region_ring: 0.15         # ... the surround: pixels outside the contour's region within this * box diagonal
+  region_cells: 96          # ... measured on a grid of at most this many cells along the window's longer side (0 = every pixel)
   clutter_power: 1.0        # final score x (1 - clutter)^this: 1 = excess of outline support over clutter, 0 = clutter-normalised
   mirror: false             # also search each model mirrored (handle on the other side), competing in NMS
   upright_seeds: true       # each center point also seeds an upright placement, besides its axis' rotations

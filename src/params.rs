@@ -372,6 +372,12 @@ pub struct DetectionParams {
     /// The surround of [`Self::region_power`]'s contrast: the pixels outside the contour's
     /// region within this share of its box diagonal.
     pub region_ring: f64,
+    /// [`Self::region_power`]'s contrast is measured on a grid of at most this many cells
+    /// along the longer side of the contour's window, one pixel sampled per cell (0 = every
+    /// pixel). On the ETHZ development split (2026-12-22), 96 gives the detections of every
+    /// pixel (mean DR 0.914, AP 0.832) at a tenth of the cost (0.4% of the eval's profile
+    /// against 3.7%); 48 loses a mug at 0.3 FPPI.
+    pub region_cells: usize,
     /// Final score times `(1 − clutter)^this`: the verification's clutter-normalised score
     /// `(s − c) / (1 − c)` becomes the excess of support over clutter `s − c` at 1, stays
     /// normalised at 0.
@@ -519,6 +525,7 @@ impl Default for DetectionParams {
             overshoot_weight: 0.45,
             region_power: 0.1,
             region_ring: 0.15,
+            region_cells: 96,
             clutter_power: 1.0,
             mirror: false,
             upright_seeds: true,

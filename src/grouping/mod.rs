@@ -323,7 +323,13 @@ impl Pipeline {
                 && p.detection.region_power > 0.0
             {
                 for d in &mut kept {
-                    let chi = region::contrast(c, &d.segments, &d.bbox, p.detection.region_ring);
+                    let chi = region::contrast(
+                        c,
+                        &d.segments,
+                        &d.bbox,
+                        p.detection.region_ring,
+                        p.detection.region_cells,
+                    );
                     d.evidence.region = chi;
                     d.score *= (chi + 1e-3).powf(p.detection.region_power);
                 }

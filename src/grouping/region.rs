@@ -6,8 +6,6 @@
 
 use image::{GrayImage, Luma, RgbImage};
 use imageproc::distance_transform::euclidean_squared_distance_transform;
-use imageproc::drawing::draw_polygon_mut;
-use imageproc::point::Point;
 
 use crate::segments::Segment;
 
@@ -29,15 +27,27 @@ fn chi2(a: &[f64], b: &[f64]) -> f64 {
 /// (8 levels a channel) of the region it encloses and that of its surround, the pixels
 /// outside that region within `ring` times the diagonal of `bbox`. The region is the polygon
 /// through the segments' end points in contour order (filled even-odd, so a concave
-/// outline, a giraffe's neck and legs, keeps its shape). 0 when the polygon has fewer than
-/// three corners or either region has no pixel.
-pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: f64) -> f64 {
-    let corners: Vec<Point<f64>> = segments
+/// outline, a giraffe's neck and legs, keeps its shape). With `cells` > 0 the window (the
+/// region's box grown by the ring) is measured on a grid of at most `cells` cells along its
+/// longer side, each cell's centre pixel standing for it: the histograms are shares, and a
+/// few thousand samples fix them as well as every pixel does. 0 when the polygon has fewer
+/// than three corners or either region has no pixel.
+pub fn contrast(
+    colour: &RgbImage,
+    segments: &[Segment],
+    bbox: &[f64; 4],
+    ring: f64,
+    cells: usize,
+) -> f64 {
+    let mut corners: Vec<[f64; 2]> = segments
         .iter()
         .flat_map(|s| [s.a, s.b])
         .filter(|p| p[0].is_finite() && p[1].is_finite())
-        .map(|p| Point::new(p[0], p[1]))
         .collect();
+    corners.dedup();
+    while corners.len() > 1 && corners.first() == corners.last() {
+        corners.pop();
+    }
     if corners.len() < 3 {
         return 0.0;
     }
@@ -46,7 +56,7 @@ pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: 
     // The window: the polygon's box grown by the ring, within the image.
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for p in &corners {
-        (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
+        (x0, y0, x1, y1) = (x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1]));
     }
     let x0 = (x0 - r).floor().clamp(0.0, w) as u32;
     let y0 = (y0 - r).floor().clamp(0.0, h) as u32;
@@ -55,24 +65,23 @@ pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: 
     if x1 <= x0 || y1 <= y0 {
         return 0.0;
     }
-    let mut inside = GrayImage::new(x1 - x0, y1 - y0);
-    let mut poly: Vec<Point<i32>> = corners
+    // Pixels per cell: cell (i, j) holds the pixels from (x0 + k i, y0 + k j) on and
+    // stands for them by its centre pixel.
+    let k = match cells {
+        0 => 1,
+        n => (x1 - x0).max(y1 - y0).div_ceil(n as u32).max(1),
+    };
+    let (gw, gh) = ((x1 - x0).div_ceil(k), (y1 - y0).div_ceil(k));
+    let (kf, centre) = (f64::from(k), (k - 1) / 2);
+    // The corners in cell units, cell centres at integers.
+    let poly: Vec<[f64; 2]> = corners
         .iter()
         .map(|p| {
-            Point::new(
-                (p.x - x0 as f64).round() as i32,
-                (p.y - y0 as f64).round() as i32,
-            )
+            let c = |v: f64, o: u32| (v - f64::from(o + centre)) / kf;
+            [c(p[0], x0), c(p[1], y0)]
         })
         .collect();
-    poly.dedup();
-    while poly.len() > 1 && poly.first() == poly.last() {
-        poly.pop();
-    }
-    if poly.len() < 3 {
-        return 0.0;
-    }
-    draw_polygon_mut(&mut inside, &poly, Luma([255]));
+    let inside = fill_even_odd(&poly, gw, gh);
     let d2 = euclidean_squared_distance_transform(&inside);
     let bins = LEVELS * LEVELS * LEVELS;
     let (mut hin, mut hout) = (vec![0.0; bins], vec![0.0; bins]);
@@ -80,12 +89,15 @@ pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: 
         let q = |v: u8| v as usize * LEVELS / 256;
         (q(c[0]) * LEVELS + q(c[1])) * LEVELS + q(c[2])
     };
-    let r2 = r * r;
-    for (x, y, v) in inside.enumerate_pixels() {
-        let c = colour.get_pixel(x0 + x, y0 + y);
+    let r2 = (r / kf) * (r / kf);
+    for (i, j, v) in inside.enumerate_pixels() {
+        let c = colour.get_pixel(
+            (x0 + k * i + centre).min(x1 - 1),
+            (y0 + k * j + centre).min(y1 - 1),
+        );
         if v[0] > 0 {
             hin[bin(c)] += 1.0;
-        } else if d2.get_pixel(x, y)[0] <= r2 {
+        } else if d2.get_pixel(i, j)[0] <= r2 {
             hout[bin(c)] += 1.0;
         }
     }
@@ -96,6 +108,35 @@ pub fn contrast(colour: &RgbImage, segments: &[Segment], bbox: &[f64; 4], ring: 
     hin.iter_mut().for_each(|v| *v /= nin);
     hout.iter_mut().for_each(|v| *v /= nout);
     chi2(&hin, &hout)
+}
+
+/// The cells of a `gw` x `gh` grid whose centres (the integer points) lie inside the closed
+/// polygon `poly` by the even-odd rule, as 255 (the others 0). Unlike `imageproc`'s polygon
+/// drawing, which also sets every cell the outline passes through, a cell on the outline
+/// counts by where its centre lies: on a coarse grid the outline's cells would otherwise
+/// take a good share of the inside.
+fn fill_even_odd(poly: &[[f64; 2]], gw: u32, gh: u32) -> GrayImage {
+    let mut grid = GrayImage::new(gw, gh);
+    let mut crossings = Vec::new();
+    for j in 0..gh {
+        let v = f64::from(j);
+        crossings.clear();
+        for (a, b) in poly.iter().zip(poly.iter().cycle().skip(1)) {
+            // Half-open in v, so a corner on the scan line counts once.
+            if (a[1] <= v) != (b[1] <= v) {
+                crossings.push(a[0] + (v - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+        }
+        crossings.sort_by(f64::total_cmp);
+        for pair in crossings.chunks_exact(2) {
+            let from = pair[0].ceil().max(0.0) as u32;
+            let to = (pair[1].ceil().max(0.0) as u32).min(gw);
+            for i in from..to {
+                grid.put_pixel(i, j, Luma([255]));
+            }
+        }
+    }
+    grid
 }
 
 #[cfg(test)]
@@ -119,8 +160,8 @@ mod tests {
                 patch.put_pixel(x, y, image::Rgb([220, 40, 20]));
             }
         }
-        let on_patch = contrast(&patch, &segs, &bbox, 0.15);
-        let on_plain = contrast(&plain, &segs, &bbox, 0.15);
+        let on_patch = contrast(&patch, &segs, &bbox, 0.15, 0);
+        let on_plain = contrast(&plain, &segs, &bbox, 0.15, 0);
         assert!(on_patch > 0.9, "{on_patch}");
         assert!(on_plain < 1e-12, "{on_plain}");
         // Half the patch: the contour straddles two regions, and contrasts less.
@@ -130,11 +171,18 @@ mod tests {
                 half.put_pixel(x, y, image::Rgb([220, 40, 20]));
             }
         }
-        let straddling = contrast(&half, &segs, &bbox, 0.15);
+        let straddling = contrast(&half, &segs, &bbox, 0.15, 0);
         assert!(
             straddling > 0.05 && straddling < on_patch - 0.3,
             "{straddling}"
         );
+        // Measured on a coarser grid (the window is 58 px a side: 3 px a cell at 20 cells),
+        // the contrasts stay about where they were.
+        for (img, full) in [(&patch, on_patch), (&half, straddling)] {
+            let coarse = contrast(img, &segs, &bbox, 0.15, 20);
+            assert!((coarse - full).abs() < 0.1, "{coarse} against {full}");
+        }
+        assert!(contrast(&plain, &segs, &bbox, 0.15, 20) < 1e-12);
     }
 
     #[test]
@@ -157,24 +205,49 @@ mod tests {
                 }
             }
         }
-        // Its convex hull would hold the notch, a quarter of blue inside: about 0.6. (The
-        // fill takes the border rows too, which is blue here: not quite 1.)
-        let chi = contrast(&img, &segs, &[40.0, 40.0, 80.0, 80.0], 0.15);
-        assert!(chi > 0.8, "{chi}");
+        // Its convex hull would hold the notch, a quarter of blue inside: about 0.6.
+        let chi = contrast(&img, &segs, &[40.0, 40.0, 80.0, 80.0], 0.15, 0);
+        assert!(chi > 0.95, "{chi}");
+    }
+
+    #[test]
+    fn the_fill_takes_the_cells_whose_centres_are_inside() {
+        // A square from 1.5 to 4.5: the centres 2, 3 and 4 of each row and column.
+        let sq = [[1.5, 1.5], [4.5, 1.5], [4.5, 4.5], [1.5, 4.5]];
+        let g = fill_even_odd(&sq, 8, 8);
+        let set: Vec<(u32, u32)> = g
+            .enumerate_pixels()
+            .filter(|(_, _, v)| v[0] > 0)
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let want: Vec<(u32, u32)> = (2..5).flat_map(|y| (2..5).map(move |x| (x, y))).collect();
+        assert_eq!(set, want);
+        // A bow tie crossing itself: even-odd, each triangle once, nothing counted twice.
+        let tie = [[0.0, 0.0], [6.0, 6.0], [6.0, 0.0], [0.0, 6.0]];
+        let g = fill_even_odd(&tie, 7, 7);
+        assert_eq!(g.get_pixel(3, 1)[0], 0, "above the crossing");
+        assert_eq!(g.get_pixel(1, 3)[0], 255, "left triangle");
+        assert_eq!(g.get_pixel(5, 3)[0], 255, "right triangle");
+        // Partly off the grid: clipped, no panic.
+        let off = [[-5.0, -5.0], [20.0, -5.0], [-5.0, 2.5]];
+        assert!(fill_even_odd(&off, 4, 4).pixels().any(|v| v[0] > 0));
     }
 
     #[test]
     fn a_degenerate_contour_has_no_contrast() {
         let img = RgbImage::from_pixel(50, 50, image::Rgb([10, 10, 10]));
         let one = [Segment::new([5.0, 5.0], [30.0, 30.0])];
-        assert_eq!(contrast(&img, &one, &[5.0, 5.0, 30.0, 30.0], 0.15), 0.0);
-        assert_eq!(contrast(&img, &[], &[0.0; 4], 0.15), 0.0);
+        assert_eq!(contrast(&img, &one, &[5.0, 5.0, 30.0, 30.0], 0.15, 0), 0.0);
+        assert_eq!(contrast(&img, &[], &[0.0; 4], 0.15, 0), 0.0);
         // Wholly off the image.
         let off: Vec<Segment> = square()
             .iter()
             .map(|s| Segment::new([s.a[0] + 500.0, s.a[1]], [s.b[0] + 500.0, s.b[1]]))
             .collect();
-        assert_eq!(contrast(&img, &off, &[540.0, 40.0, 580.0, 80.0], 0.15), 0.0);
+        assert_eq!(
+            contrast(&img, &off, &[540.0, 40.0, 580.0, 80.0], 0.15, 0),
+            0.0
+        );
     }
 
     #[test]
