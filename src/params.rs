@@ -366,7 +366,8 @@ pub struct DetectionParams {
     pub overshoot_weight: f64,
     /// Final score times `(χ² + 0.001)^this`, `χ²` the colour contrast of the region the
     /// grouped contour encloses against its surround ([`crate::grouping::region`]), when the
-    /// frame's colour image is given (`eval` and `detect --image`; 0 = off). An object's
+    /// frame's colour image is given (`eval`, `detect --image`, and the node and `replay` for
+    /// colour frames; 0 = off). An object's
     /// contour separates two regions, clutter's mostly runs through one.
     pub region_power: f64,
     /// The surround of [`Self::region_power`]'s contrast: the pixels outside the contour's
