@@ -48,7 +48,7 @@ fn write(rrd: &std::path::Path) -> usize {
     for f in 0..2 {
         obs.set_stamp(STAMP0 + f as i64 * 33_000_000);
         let img = image::GrayImage::from_pixel(48, 48, image::Luma([90]));
-        obs.frame(48, 48, Some(&img));
+        obs.frame(48, 48, Some(&img), None);
         obs.edges(&img);
         obs.segments(&detection(f).segments);
         obs.centers(&[[17.0, 20.0, 12.0], [17.0, 30.0, 11.0]]);

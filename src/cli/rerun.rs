@@ -124,8 +124,14 @@ impl Observer for Session {
     fn set_stamp(&mut self, nanos_since_epoch: i64) {
         self.observer().set_stamp(nanos_since_epoch);
     }
-    fn frame(&mut self, width: u32, height: u32, image: Option<&GrayImage>) {
-        self.observer().frame(width, height, image);
+    fn frame(
+        &mut self,
+        width: u32,
+        height: u32,
+        image: Option<&GrayImage>,
+        colour: Option<&image::RgbImage>,
+    ) {
+        self.observer().frame(width, height, image, colour);
     }
     fn edges(&mut self, edges: &GrayImage) {
         self.observer().edges(edges);

@@ -282,7 +282,7 @@ impl Pipeline {
             FrameInput::Image(i) | FrameInput::ImageAndEdges { image: i, .. } => Some(i),
             FrameInput::EdgeMap(_) => None,
         };
-        observer.frame(width, height, image);
+        observer.frame(width, height, image, colour);
         let range = self.radius_range(width, height)?;
         let (edges, segs) = front_end(input, p)?;
         observer.edges(&edges.binary);

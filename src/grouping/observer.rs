@@ -1,7 +1,7 @@
 //! Observation of the engine's internals: called by [`super::Pipeline`] at each stage and at
 //! every particle-filter step. The default does nothing and costs nothing.
 
-use image::GrayImage;
+use image::{GrayImage, RgbImage};
 
 use super::Detection;
 use crate::segments::Segment;
@@ -40,8 +40,16 @@ pub trait Observer {
     /// The shell's time of the next frame (e.g. the image header stamp, ns since the Unix
     /// epoch); called before [`Pipeline::run`](super::Pipeline::run), never by the pipeline.
     fn set_stamp(&mut self, _nanos_since_epoch: i64) {}
-    /// A new frame begins; `image` is the gray input if there is one.
-    fn frame(&mut self, _width: u32, _height: u32, _image: Option<&GrayImage>) {}
+    /// A new frame begins; `image` is the gray input if there is one, `colour` the frame's
+    /// colour image when it has one ([`Pipeline::run_coloured`](super::Pipeline::run_coloured)).
+    fn frame(
+        &mut self,
+        _width: u32,
+        _height: u32,
+        _image: Option<&GrayImage>,
+        _colour: Option<&RgbImage>,
+    ) {
+    }
     /// The binary edge map the segments were fitted to.
     fn edges(&mut self, _edges: &GrayImage) {}
     /// The fitted line segments.
@@ -81,9 +89,15 @@ impl Observer for Tee<'_> {
         self.0.set_stamp(nanos_since_epoch);
         self.1.set_stamp(nanos_since_epoch);
     }
-    fn frame(&mut self, width: u32, height: u32, image: Option<&GrayImage>) {
-        self.0.frame(width, height, image);
-        self.1.frame(width, height, image);
+    fn frame(
+        &mut self,
+        width: u32,
+        height: u32,
+        image: Option<&GrayImage>,
+        colour: Option<&RgbImage>,
+    ) {
+        self.0.frame(width, height, image, colour);
+        self.1.frame(width, height, image, colour);
     }
     fn edges(&mut self, edges: &GrayImage) {
         self.0.edges(edges);
@@ -131,7 +145,7 @@ mod tests {
         fn set_stamp(&mut self, ns: i64) {
             self.stamp = Some(ns);
         }
-        fn frame(&mut self, _: u32, _: u32, _: Option<&GrayImage>) {
+        fn frame(&mut self, _: u32, _: u32, _: Option<&GrayImage>, _: Option<&RgbImage>) {
             self.frames += 1;
         }
         fn wants_particles(&self) -> bool {
@@ -149,7 +163,7 @@ mod tests {
             let mut tee = Tee(&mut a, &mut b);
             assert!(!tee.wants_particles());
             tee.set_stamp(7);
-            tee.frame(2, 2, None);
+            tee.frame(2, 2, None, None);
             let step = StepView {
                 model: "m",
                 path: 0,

@@ -18,7 +18,7 @@
 
 pub mod style;
 
-use image::GrayImage;
+use image::{GrayImage, RgbImage};
 use rerun::{
     Boxes2D, Clear, Ellipses2D, Image, LineStrips2D, Points2D, RecordingStream, Scalars, TextLog,
 };
@@ -30,7 +30,7 @@ use style::Layer;
 
 /// The stable entity paths of the recording (what each holds, in which archetype).
 pub mod paths {
-    /// `Image` (L8): the gray input frame.
+    /// `Image`: the input frame, RGB8 when the frame has colour, else L8.
     pub const IMAGE: &str = "image";
     /// `Image` (L8): the edge map the segments were fitted to.
     pub const EDGES: &str = "image/edges";
@@ -221,7 +221,13 @@ impl Observer for RerunObserver {
         self.stamp = Some(nanos_since_epoch);
     }
 
-    fn frame(&mut self, _width: u32, _height: u32, image: Option<&GrayImage>) {
+    fn frame(
+        &mut self,
+        _width: u32,
+        _height: u32,
+        image: Option<&GrayImage>,
+        colour: Option<&RgbImage>,
+    ) {
         self.frame = Some(self.frame.map_or(0, |f| f + 1));
         self.set = None;
         self.at(self.tick);
@@ -229,12 +235,17 @@ impl Observer for RerunObserver {
         for stale in ["filter", "model", "result", paths::EDGES] {
             self.log(stale, &Clear::recursive());
         }
-        match image {
-            Some(img) => {
+        // The photograph as the camera gave it: in colour when the frame has colour.
+        match (colour, image) {
+            (Some(c), _) => {
+                let img = Image::from_rgb24(c.as_raw().clone(), [c.width(), c.height()]);
+                self.log(paths::IMAGE, &img);
+            }
+            (None, Some(img)) => {
                 let img = Self::gray(img);
                 self.log(paths::IMAGE, &img);
             }
-            None => self.log(paths::IMAGE, &Clear::flat()),
+            (None, None) => self.log(paths::IMAGE, &Clear::flat()),
         }
     }
 

@@ -60,7 +60,7 @@ fn particles(n: usize, len: usize, t: usize) -> Vec<ParticleView> {
 /// detection of 2 segments.
 fn one_frame(obs: &mut RerunObserver, steps: usize) {
     let img = GrayImage::from_fn(20, 10, |x, y| image::Luma([(x * 10 + y) as u8]));
-    obs.frame(20, 10, Some(&img));
+    obs.frame(20, 10, Some(&img), None);
     obs.edges(&img);
     let segs: Vec<Segment> = (0..3)
         .map(|i| Segment::new([i as f64, 0.0], [i as f64, 5.0]))
@@ -186,4 +186,51 @@ fn stamp_is_a_timeline_only_once_set() {
     }
     stamps.sort();
     assert_eq!(stamps, vec![(vec![0], None), (vec![1], Some(vec![42]))]);
+}
+
+/// A frame with colour shows the colour image (three bytes a pixel), one without it the gray
+/// input (one byte a pixel), one image per frame either way.
+#[test]
+fn the_frame_image_is_in_colour_when_the_frame_has_colour() {
+    let (rec, storage) = RecordingStreamBuilder::new("contour_grouping_test")
+        .memory()
+        .unwrap();
+    let mut obs = RerunObserver::new(rec);
+    let gray = GrayImage::from_pixel(20, 10, image::Luma([90]));
+    let colour = RgbImage::from_pixel(20, 10, image::Rgb([200, 30, 10]));
+    obs.frame(20, 10, Some(&gray), Some(&colour));
+    obs.frame(20, 10, Some(&gray), None);
+    obs.finish().unwrap();
+    use rerun::external::arrow::array::{ListArray, cast::AsArray};
+    let mut sizes = Vec::new();
+    for msg in storage.take() {
+        let LogMsg::ArrowMsg(_, arrow) = msg else {
+            continue;
+        };
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        if chunk.entity_path().to_string() != format!("/{}", paths::IMAGE) {
+            continue;
+        }
+        let Some(rows) = chunk
+            .components()
+            .get_array(rerun::Image::descriptor_buffer().component)
+        else {
+            continue;
+        };
+        // Each row: a list of one blob, the blob a list of bytes.
+        for i in 0..rows.len() {
+            let blobs = rows.value(i);
+            let blobs = blobs
+                .as_any()
+                .downcast_ref::<ListArray>()
+                .expect("blob list");
+            sizes.push(
+                blobs
+                    .value(0)
+                    .as_primitive::<rerun::external::arrow::datatypes::UInt8Type>()
+                    .len(),
+            );
+        }
+    }
+    assert_eq!(sizes, [600, 200], "one image per frame, RGB then gray");
 }
