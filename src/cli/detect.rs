@@ -119,10 +119,14 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
         .iter()
         .map(|m| load_model(m, &params))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    // The photograph in gray for the front end, and in colour for the region contrast.
+    // The photograph in gray for the front end, and in colour (when it has colour, as the
+    // node and `replay` do) for the region contrast.
     let decoded = args.image.as_deref().map(edges::load_image).transpose()?;
     let photo = decoded.as_ref().map(|d| d.to_luma8());
-    let colour = decoded.as_ref().map(|d| d.to_rgb8());
+    let colour = decoded
+        .as_ref()
+        .filter(|d| d.color().has_color())
+        .map(|d| d.to_rgb8());
     let map = args.edges.as_deref().map(edges::load_gray).transpose()?;
     let input = match (&photo, &map) {
         (Some(image), Some(edges)) => FrameInput::ImageAndEdges { image, edges },

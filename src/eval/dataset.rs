@@ -402,9 +402,11 @@ impl ImageEntry {
     }
 
     /// Loads the photograph (`*.jpg`) in colour, for the region contrast of the detections
-    /// ([`crate::grouping::region`]).
-    pub fn load_colour(&self) -> Result<image::RgbImage> {
-        Ok(open_sized(&self.image_path, self.width, self.height)?.into_rgb8())
+    /// ([`crate::grouping::region`]); `None` for a gray photograph, which the node and
+    /// `replay` would get as mono8 and score without it.
+    pub fn load_colour(&self) -> Result<Option<image::RgbImage>> {
+        let img = open_sized(&self.image_path, self.width, self.height)?;
+        Ok(img.color().has_color().then(|| img.into_rgb8()))
     }
 
     /// The front end's input for this image: its edge map, or its photograph in gray for

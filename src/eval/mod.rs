@@ -165,7 +165,7 @@ fn run_image(
     // The photograph's colours weigh the detections (`detection.region_power`); an image
     // whose photograph cannot be decoded is still evaluated, without them.
     let colour = match dataset.images[index].load_colour() {
-        Ok(c) => Some(c),
+        Ok(c) => c,
         Err(e) => {
             tracing::warn!(image = %dataset.images[index].id(), "no colour image, region contrast left out: {e}");
             None
