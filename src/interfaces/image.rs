@@ -101,6 +101,7 @@ fn check_size(what: &str, width: u32, height: u32, limits: ImageLimits) -> Resul
 /// by its region's colour contrast with it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecodedImage {
+    /// 8-bit gray: colour as Rec. 709 luma, mono16 by its high byte.
     pub gray: GrayImage,
     /// `Some` for rgb8, bgr8, rgba8, bgra8 and for colour PNG or JPEG data (alpha dropped);
     /// `None` for mono8, mono16 and gray PNG or JPEG.
