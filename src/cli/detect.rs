@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use contour_grouping::edges;
-use contour_grouping::grouping::{FrameInput, Observer, Pipeline};
+use contour_grouping::grouping::{FrameInput, Observer, Pipeline, region};
 use contour_grouping::model::{self, ShapeModel};
 use contour_grouping::params::Params;
 use contour_grouping::segments::Segment;
@@ -123,10 +123,7 @@ pub fn run(args: DetectArgs) -> anyhow::Result<()> {
     // node and `replay` do) for the region contrast.
     let decoded = args.image.as_deref().map(edges::load_image).transpose()?;
     let photo = decoded.as_ref().map(|d| d.to_luma8());
-    let colour = decoded
-        .as_ref()
-        .filter(|d| d.color().has_color())
-        .map(|d| d.to_rgb8());
+    let colour = decoded.as_ref().and_then(region::colour_of);
     let map = args.edges.as_deref().map(edges::load_gray).transpose()?;
     let input = match (&photo, &map) {
         (Some(image), Some(edges)) => FrameInput::ImageAndEdges { image, edges },

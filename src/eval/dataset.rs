@@ -406,7 +406,24 @@ impl ImageEntry {
     /// `replay` would get as mono8 and score without it.
     pub fn load_colour(&self) -> Result<Option<image::RgbImage>> {
         let img = open_sized(&self.image_path, self.width, self.height)?;
-        Ok(img.color().has_color().then(|| img.into_rgb8()))
+        Ok(crate::grouping::region::colour_of(&img))
+    }
+
+    /// [`ImageEntry::load_input`] and [`ImageEntry::load_colour`] together, the photograph
+    /// decoded once when it is the input too (Canny). The colour has its own result: an
+    /// edge map is still usable when the photograph beside it is not.
+    pub fn load_frame(
+        &self,
+        source: EdgeSource,
+    ) -> Result<(GrayImage, Result<Option<image::RgbImage>>)> {
+        match source {
+            EdgeSource::Given => Ok((self.load_edges()?, self.load_colour())),
+            EdgeSource::Canny => {
+                let photo = open_sized(&self.image_path, self.width, self.height)?;
+                let colour = crate::grouping::region::colour_of(&photo);
+                Ok((photo.into_luma8(), Ok(colour)))
+            }
+        }
     }
 
     /// The front end's input for this image: its edge map, or its photograph in gray for

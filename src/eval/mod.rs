@@ -161,10 +161,10 @@ fn run_image(
     pipelines: &[Pipeline],
     source: EdgeSource,
 ) -> Result<Vec<PairResult>> {
-    let loaded = dataset.images[index].load_input(source)?;
     // The photograph's colours weigh the detections (`detection.region_power`); an image
     // whose photograph cannot be decoded is still evaluated, without them.
-    let colour = match dataset.images[index].load_colour() {
+    let (loaded, colour) = dataset.images[index].load_frame(source)?;
+    let colour = match colour {
         Ok(c) => c,
         Err(e) => {
             tracing::warn!(image = %dataset.images[index].id(), "no colour image, region contrast left out: {e}");

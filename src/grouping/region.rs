@@ -9,6 +9,13 @@ use imageproc::distance_transform::euclidean_squared_distance_transform;
 
 use crate::segments::Segment;
 
+/// The colour image the contrast reads from a decoded image: `None` for a gray one, which
+/// leaves the contrast out (a gray camera's frames, or a gray photograph, have no colours to
+/// tell regions by).
+pub fn colour_of(image: &image::DynamicImage) -> Option<RgbImage> {
+    image.color().has_color().then(|| image.to_rgb8())
+}
+
 /// Colour levels per channel of the histograms (8 levels: 512 bins).
 const LEVELS: usize = 8;
 
@@ -54,10 +61,7 @@ pub fn contrast(
     let (w, h) = (colour.width() as f64, colour.height() as f64);
     let r = ring * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1]);
     // The window: the polygon's box grown by the ring, within the image.
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for p in &corners {
-        (x0, y0, x1, y1) = (x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1]));
-    }
+    let [x0, y0, x1, y1] = super::verify::bbox_of(&corners);
     let x0 = (x0 - r).floor().clamp(0.0, w) as u32;
     let y0 = (y0 - r).floor().clamp(0.0, h) as u32;
     let x1 = (x1 + r).ceil().clamp(0.0, w) as u32;

@@ -108,6 +108,19 @@ pub struct DecodedImage {
     pub colour: Option<RgbImage>,
 }
 
+impl DecodedImage {
+    /// The pipeline's input and colour image for this frame ([`crate::grouping::Pipeline::
+    /// run_coloured`]): an edge-strength map (`edge_map`) is thresholded rather than cannied,
+    /// and carries no colours to compare across a contour.
+    pub fn input(&self, edge_map: bool) -> (crate::grouping::FrameInput<'_>, Option<&RgbImage>) {
+        let colour = if edge_map { None } else { self.colour.as_ref() };
+        (
+            crate::grouping::FrameInput::gray(&self.gray, edge_map),
+            colour,
+        )
+    }
+}
+
 /// A raw `sensor_msgs/Image` (mono8, mono16, rgb8, bgr8, rgba8, bgra8) as 8-bit gray, and as
 /// RGB when it has colour.
 ///
@@ -211,7 +224,7 @@ pub fn decode_compressed(msg: &CompressedImage, limits: ImageLimits) -> Result<D
         .map_err(|e| Error::image(what, format!("corrupt {format:?} data: {e}")))?;
     Ok(DecodedImage {
         gray: img.to_luma8(),
-        colour: img.color().has_color().then(|| img.to_rgb8()),
+        colour: crate::grouping::region::colour_of(&img),
     })
 }
 
@@ -340,6 +353,17 @@ mod tests {
         let gray = GrayImage::from_fn(5, 3, |x, y| image::Luma([(x + 10 * y) as u8]));
         let msg = gray_to_image(&Header::default(), &gray);
         assert_eq!(decode_image(&msg, LIMITS).unwrap().gray, gray);
+    }
+
+    #[test]
+    fn an_edge_map_frame_is_thresholded_and_leaves_its_colour_out() {
+        let d = decode_image(&raw("rgb8", 1, 1, 3, vec![200, 10, 10]), LIMITS).unwrap();
+        let (input, colour) = d.input(false);
+        assert!(matches!(input, crate::grouping::FrameInput::Image(_)));
+        assert_eq!(colour, d.colour.as_ref());
+        let (input, colour) = d.input(true);
+        assert!(matches!(input, crate::grouping::FrameInput::EdgeMap(_)));
+        assert_eq!(colour, None);
     }
 
     #[test]

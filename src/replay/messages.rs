@@ -10,7 +10,7 @@ use std::sync::Arc;
 use super::reader::{ChannelInfo, RawMessage, SchemaInfo, TopicInfo};
 use super::rosbag2::{QosProfile, qos_yaml};
 use crate::error::{Error, Result};
-use crate::grouping::{FrameInput, NoObserver, Observer, Pipeline};
+use crate::grouping::{NoObserver, Observer, Pipeline};
 use crate::interfaces::{
     self, CompressedImage, ContourArray, DecodedImage, Header, Image, ImageLimits, MarkerArray,
     MarkerStyle, RosMessage,
@@ -248,16 +248,11 @@ pub fn process_frame_observed(
     settings: &FrameSettings,
     observer: &mut dyn Observer,
 ) -> std::result::Result<FrameOutput, Skip> {
-    let (header, DecodedImage { gray, colour }) = decode_frame(message, settings.limits)?;
+    let (header, decoded) = decode_frame(message, settings.limits)?;
     observer.set_stamp(header.stamp.as_nanos());
-    // An edge map carries no colours to compare across the contour.
-    let colour = colour.as_ref().filter(|_| !settings.edge_map_input);
+    let (input, colour) = decoded.input(settings.edge_map_input);
     let result = pipeline
-        .run_coloured(
-            FrameInput::gray(&gray, settings.edge_map_input),
-            colour,
-            observer,
-        )
+        .run_coloured(input, colour, observer)
         .map_err(|e| Skip::new("pipeline error", e))?;
     let contours = ContourArray::from_result(&header, &result);
     let markers = interfaces::frame_markers(&header, &result, &settings.style);
@@ -272,6 +267,7 @@ pub fn process_frame_observed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grouping::FrameInput;
 
     fn topic(name: &str, ty: &str) -> TopicInfo {
         TopicInfo {

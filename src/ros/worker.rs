@@ -13,10 +13,10 @@ use super::node::{Frame, Shared, Slot};
 use super::params::NodeConfig;
 use super::stats::Stats;
 use crate::grouping::observer::Tee;
-use crate::grouping::{FrameInput, FrameResult, NoObserver, Observer, Pipeline, StepView};
+use crate::grouping::{FrameResult, NoObserver, Observer, Pipeline, StepView};
 use crate::interfaces::{
-    ContourArray, DecodedImage, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose,
-    PoseArray, decode_compressed, decode_image, frame_markers, head_pose, walk_path,
+    ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose, PoseArray,
+    decode_compressed, decode_image, frame_markers, head_pose, walk_path,
 };
 use crate::model::ShapeModel;
 
@@ -165,7 +165,7 @@ pub(super) fn run(
                 decode_compressed(m, limits(&cfg)),
             ),
         };
-        let DecodedImage { gray, colour } = match decoded {
+        let decoded = match decoded {
             Ok(d) => d,
             Err(e) => {
                 stats.error(topic, &e.to_string());
@@ -183,13 +183,8 @@ pub(super) fn run(
         observer.set_stamp(header.stamp.as_nanos());
         // A panic inside the engine is counted like an error and the node keeps serving.
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            // An edge map carries no colours to compare across the contour.
-            let colour = colour.as_ref().filter(|_| !cfg.node.input_is_edge_map);
-            pipeline.run_coloured(
-                FrameInput::gray(&gray, cfg.node.input_is_edge_map),
-                colour,
-                &mut observer,
-            )
+            let (input, colour) = decoded.input(cfg.node.input_is_edge_map);
+            pipeline.run_coloured(input, colour, &mut observer)
         }));
         let result = match run {
             Ok(Ok(r)) => r,
@@ -240,7 +235,7 @@ pub(super) fn run(
             publish(
                 &out.debug_image,
                 "debug image",
-                debug_image(header, &gray, &result),
+                debug_image(header, &decoded.gray, &result),
                 stats,
             );
         }
