@@ -127,8 +127,8 @@ pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
         img
     };
     let (gx, gy, mag) = sobel(src.as_raw(), w, h);
-    let nms = non_maximum_suppression(&gx, &gy, &mag, w, h);
-    let (low, high) = canny_thresholds(&nms, p);
+    let (nms, maxima) = non_maximum_suppression(&gx, &gy, &mag, w, h);
+    let (low, high) = canny_thresholds(maxima, p);
     let binary = hysteresis(&nms, w, h, low, high);
     let strength = mag.iter().map(|m| (m / SOBEL_FULL_STEP).min(1.0)).collect();
     Ok(EdgeMap { binary, strength })
@@ -150,26 +150,43 @@ pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
 }
 
 /// Sobel gradients and magnitude of an 8-bit image (borders replicated).
+///
+/// Row by row, separably: each column's vertical smoothing `up + 2 mid + down` and difference
+/// `down − up` once, in integers, then `gx` and `gy` from three of them. The sums are exact in
+/// `f32` (at most 4 × 255 a component), and so is the magnitude's square: its `sqrt` is the
+/// correctly rounded `hypot` (checked for every pair in the tests).
 fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let mut gx = vec![0f32; w * h];
     let mut gy = vec![0f32; w * h];
     let mut mag = vec![0f32; w * h];
+    // Columns -1 and w replicate columns 0 and w − 1.
+    let mut smooth = vec![0i32; w + 2];
+    let mut diff = vec![0i32; w + 2];
+    let row = |y: usize| &src[y * w..(y + 1) * w];
     for y in 0..h {
-        let ym = y.saturating_sub(1) * w;
-        let y0 = y * w;
-        let yp = (y + 1).min(h - 1) * w;
-        for x in 0..w {
-            let xm = x.saturating_sub(1);
-            let xp = (x + 1).min(w - 1);
-            let v = |r: usize, c: usize| src[r + c] as f32;
-            let dx = (v(ym, xp) + 2.0 * v(y0, xp) + v(yp, xp))
-                - (v(ym, xm) + 2.0 * v(y0, xm) + v(yp, xm));
-            let dy =
-                (v(yp, xm) + 2.0 * v(yp, x) + v(yp, xp)) - (v(ym, xm) + 2.0 * v(ym, x) + v(ym, xp));
-            let i = y0 + x;
-            gx[i] = dx;
-            gy[i] = dy;
-            mag[i] = dx.hypot(dy);
+        let (up, mid, down) = (row(y.saturating_sub(1)), row(y), row((y + 1).min(h - 1)));
+        for ((s, d), ((&u, &m), &dn)) in smooth[1..=w]
+            .iter_mut()
+            .zip(&mut diff[1..=w])
+            .zip(up.iter().zip(mid).zip(down))
+        {
+            *s = u as i32 + 2 * m as i32 + dn as i32;
+            *d = dn as i32 - u as i32;
+        }
+        (smooth[0], diff[0]) = (smooth[1], diff[1]);
+        (smooth[w + 1], diff[w + 1]) = (smooth[w], diff[w]);
+        let out = y * w..(y + 1) * w;
+        for (((ox, oy), om), (s, d)) in gx[out.clone()]
+            .iter_mut()
+            .zip(&mut gy[out.clone()])
+            .zip(&mut mag[out])
+            .zip(smooth.windows(3).zip(diff.windows(3)))
+        {
+            let dx = (s[2] - s[0]) as f32;
+            let dy = (d[0] + 2 * d[1] + d[2]) as f32;
+            *ox = dx;
+            *oy = dy;
+            *om = (dx * dx + dy * dy).sqrt();
         }
     }
     (gx, gy, mag)
@@ -177,43 +194,58 @@ fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
 
 /// Keeps a pixel's magnitude where it is a maximum across the edge (along the gradient,
 /// quantised to 4 directions), 0 elsewhere. Ties: strictly greater than the "before"
-/// neighbour, so a plateau two pixels wide keeps one.
-fn non_maximum_suppression(gx: &[f32], gy: &[f32], mag: &[f32], w: usize, h: usize) -> Vec<f32> {
+/// neighbour, so a plateau two pixels wide keeps one. Also returns the kept magnitudes (all
+/// positive), in no particular order, for the thresholds.
+fn non_maximum_suppression(
+    gx: &[f32],
+    gy: &[f32],
+    mag: &[f32],
+    w: usize,
+    h: usize,
+) -> (Vec<f32>, Vec<f32>) {
     // tan(22.5 degrees)
     const T: f32 = 0.414_213_57;
     let mut out = vec![0f32; w * h];
+    let mut maxima = Vec::new();
     if w < 3 || h < 3 {
-        return out;
+        return (out, maxima);
+    }
+    fn row(v: &[f32], w: usize, y: usize) -> &[f32] {
+        &v[y * w..(y + 1) * w]
     }
     for y in 1..h - 1 {
+        let (up, mid, down) = (row(mag, w, y - 1), row(mag, w, y), row(mag, w, y + 1));
+        let (rx, ry) = (row(gx, w, y), row(gy, w, y));
+        let o = &mut out[y * w..(y + 1) * w];
         for x in 1..w - 1 {
-            let i = y * w + x;
-            let m = mag[i];
+            let m = mid[x];
             if m <= 0.0 {
                 continue;
             }
-            let (ax, ay) = (gx[i].abs(), gy[i].abs());
+            let (dx, dy) = (rx[x], ry[x]);
+            let (ax, ay) = (dx.abs(), dy.abs());
             let (before, after) = if ay <= T * ax {
-                (i - 1, i + 1)
+                (mid[x - 1], mid[x + 1])
             } else if ax <= T * ay {
-                (i - w, i + w)
-            } else if (gx[i] > 0.0) == (gy[i] > 0.0) {
-                (i - w - 1, i + w + 1)
+                (up[x], down[x])
+            } else if (dx > 0.0) == (dy > 0.0) {
+                (up[x - 1], down[x + 1])
             } else {
-                (i - w + 1, i + w - 1)
+                (up[x + 1], down[x - 1])
             };
-            if m > mag[before] && m >= mag[after] {
-                out[i] = m;
+            if m > before && m >= after {
+                o[x] = m;
+                maxima.push(m);
             }
         }
     }
-    out
+    (out, maxima)
 }
 
-/// Canny thresholds (gradient-magnitude units): given, or from the image's statistics.
-fn canny_thresholds(nms: &[f32], p: &EdgeParams) -> (f32, f32) {
+/// Canny thresholds (gradient-magnitude units): given, or from the image's statistics (the
+/// magnitudes `m` non-maximum suppression kept).
+fn canny_thresholds(mut m: Vec<f32>, p: &EdgeParams) -> (f32, f32) {
     let high = p.canny_high.unwrap_or_else(|| {
-        let mut m: Vec<f32> = nms.iter().copied().filter(|&v| v > 0.0).collect();
         let q = if m.is_empty() {
             0.0
         } else {
@@ -359,6 +391,81 @@ const fn zhang_suen_rule(code: u8, step: usize) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The per-pixel Sobel and non-maximum suppression [`sobel`] and
+    /// [`non_maximum_suppression`] replace: clamped neighbours, `f32::hypot`.
+    fn reference_sobel_nms(src: &[u8], w: usize, h: usize) -> [Vec<f32>; 4] {
+        let (mut gx, mut gy, mut mag) = (vec![0f32; w * h], vec![0f32; w * h], vec![0f32; w * h]);
+        for y in 0..h {
+            let (ym, y0, yp) = (y.saturating_sub(1) * w, y * w, (y + 1).min(h - 1) * w);
+            for x in 0..w {
+                let (xm, xp) = (x.saturating_sub(1), (x + 1).min(w - 1));
+                let v = |r: usize, c: usize| src[r + c] as f32;
+                let dx = (v(ym, xp) + 2.0 * v(y0, xp) + v(yp, xp))
+                    - (v(ym, xm) + 2.0 * v(y0, xm) + v(yp, xm));
+                let dy = (v(yp, xm) + 2.0 * v(yp, x) + v(yp, xp))
+                    - (v(ym, xm) + 2.0 * v(ym, x) + v(ym, xp));
+                (gx[y0 + x], gy[y0 + x], mag[y0 + x]) = (dx, dy, dx.hypot(dy));
+            }
+        }
+        let mut out = vec![0f32; w * h];
+        for y in 1..h.saturating_sub(1) {
+            for x in 1..w.saturating_sub(1) {
+                let i = y * w + x;
+                let (m, ax, ay) = (mag[i], gx[i].abs(), gy[i].abs());
+                let t = 0.414_213_57;
+                let (b, a) = if ay <= t * ax {
+                    (i - 1, i + 1)
+                } else if ax <= t * ay {
+                    (i - w, i + w)
+                } else if (gx[i] > 0.0) == (gy[i] > 0.0) {
+                    (i - w - 1, i + w + 1)
+                } else {
+                    (i - w + 1, i + w - 1)
+                };
+                if m > 0.0 && m > mag[b] && m >= mag[a] {
+                    out[i] = m;
+                }
+            }
+        }
+        [gx, gy, mag, out]
+    }
+
+    #[test]
+    fn sobel_and_suppression_equal_the_per_pixel_reference() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for (w, h) in [(1, 1), (1, 5), (5, 1), (2, 2), (3, 3), (17, 9), (64, 48)] {
+            // Noise, and blocks of it, so that ties and plateaus occur too.
+            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
+            let blocky: Vec<u8> = (0..w * h).map(|i| noise[i / 7] & 0xc0).collect();
+            for src in [noise, blocky] {
+                let (gx, gy, mag) = sobel(&src, w, h);
+                let (nms, mut maxima) = non_maximum_suppression(&gx, &gy, &mag, w, h);
+                let mut positive: Vec<f32> = nms.iter().copied().filter(|&v| v > 0.0).collect();
+                maxima.sort_by(f32::total_cmp);
+                positive.sort_by(f32::total_cmp);
+                assert_eq!(maxima, positive, "{w}x{h}");
+                assert_eq!(
+                    [gx, gy, mag, nms],
+                    reference_sobel_nms(&src, w, h),
+                    "{w}x{h}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_magnitude_square_root_is_hypot_for_every_sobel_gradient() {
+        // Sobel components of 8-bit images are integers within ±4 × 255; the sign does not
+        // change either.
+        for dx in 0..=1020 {
+            for dy in dx..=1020 {
+                let (x, y) = (dx as f32, dy as f32);
+                assert_eq!((x * x + y * y).sqrt(), x.hypot(y), "({dx}, {dy})");
+            }
+        }
+    }
 
     fn square(w: u32, h: u32, x0: u32, y0: u32, x1: u32, y1: u32) -> GrayImage {
         GrayImage::from_fn(w, h, |x, y| {
