@@ -79,6 +79,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   min_score: 0.0            # detections below this score are not reported
   starts: 32                # starts (seed hypotheses) per model and image
   seeds_per_pair: 3         # seeds per symmetric segment pair: its center points at 1/(k+1) .. k/(k+1) of their run
+  seed_prefilter: 0.25      # seeds first ranked on a seed_prefilter_points outline; this share of them (at least 4 x starts) get the verification on outline_points/4 points (1 = all)
+  seed_prefilter_points: 12 # points of that first, coarsest outline
   seed_nms_distance: 0.5    # of two seeds whose start disks lie closer than this * the smaller radius ...
   seed_nms_radius_ratio: 1.43  # ... with radii within this ratio (either way), only the better is kept
   verify_tolerance: 0.03    # verification: edge within this fraction of the outline's box diagonal

@@ -319,6 +319,15 @@ pub struct DetectionParams {
     /// Seeds per symmetric segment pair: its center points at `1/(k+1), …, k/(k+1)` of
     /// their run (1 = the middle one).
     pub seeds_per_pair: usize,
+    /// Coarse to fine (beyond the paper): every seed is first ranked by the support of an
+    /// outline of [`seed_prefilter_points`] points, and only this share of them, best first
+    /// and at least `4 × starts`, get the seeds' verification on `outline_points / 4` points
+    /// (1 = every seed does; see [`crate::grouping`]'s `seeds`).
+    ///
+    /// [`seed_prefilter_points`]: DetectionParams::seed_prefilter_points
+    pub seed_prefilter: f64,
+    /// Points of the outline that ranks the seeds first (`seed_prefilter`).
+    pub seed_prefilter_points: usize,
     /// Seed suppression: of two seeds whose start disks lie closer than this fraction of
     /// the smaller radius, with radii within [`seed_nms_radius_ratio`] of each other, only
     /// the better one is kept (one start per stretch of a symmetric pair).
@@ -511,6 +520,8 @@ impl Default for DetectionParams {
             min_score: 0.0,
             starts: 32,
             seeds_per_pair: 3,
+            seed_prefilter: 0.25,
+            seed_prefilter_points: 12,
             seed_nms_distance: 0.5,
             seed_nms_radius_ratio: 1.43,
             verify_tolerance: 0.03,
@@ -784,6 +795,16 @@ impl Params {
         c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
         c.at_least("detection.outline_points", d.outline_points, 8);
         c.at_least("detection.seeds_per_pair", d.seeds_per_pair, 1);
+        c.holds(
+            "detection.seed_prefilter",
+            d.seed_prefilter > 0.0 && d.seed_prefilter <= 1.0,
+            "must be in (0, 1]",
+        );
+        c.at_least(
+            "detection.seed_prefilter_points",
+            d.seed_prefilter_points,
+            4,
+        );
         c.positive("detection.seed_nms_distance", d.seed_nms_distance);
         c.holds(
             "detection.seed_nms_radius_ratio",

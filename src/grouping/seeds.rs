@@ -5,6 +5,9 @@
 //! verification of the model outline placed by the seed alone (position, scale `r / R_{k0}`,
 //! rotation from the axis), thinned by non-maximum suppression, and the best
 //! `detection.starts` go on to the full verification ([`super::detect::hypotheses`]).
+//! That cheap verification is itself coarse to fine: every seed on an outline of
+//! `detection.seed_prefilter_points` points first, the best `detection.seed_prefilter` share
+//! of them on the seeds' outline.
 
 use super::detect::{FrameData, PathPlan, scale_range, wrap};
 use super::outline::Outline;
@@ -51,6 +54,13 @@ pub(super) fn seeds(
     let max_rot = p.filter.max_rotation_deg.to_radians();
     let model_angle = plan.tangent[1].atan2(plan.tangent[0]);
     let check = verify::Check::of(p);
+    // Coarse to fine: with a prefilter, seeds are verified on a tiny outline first.
+    let d = &p.detection;
+    let tiny = (d.seed_prefilter < 1.0).then(|| {
+        Outline::of(model, d.seed_prefilter_points)
+            .with_rarity_weights(d.rarity_power, check.sin_tol)
+    });
+    let first = tiny.as_ref().unwrap_or(outline);
     // `seeds_per_pair` seeds per source-segment pair: its centers at 1/(k+1) .. k/(k+1).
     let mut by_pair: std::collections::BTreeMap<[usize; 2], Vec<u32>> = Default::default();
     for (i, c) in fd.centers.iter().enumerate() {
@@ -83,7 +93,7 @@ pub(super) fn seeds(
                 theta,
             };
             let pl = placement_at(frame, [pk.x, pk.y], c.pos);
-            let verdict = verify::quick(fd.grid, outline, pl, &check);
+            let verdict = verify::quick(fd.grid, first, pl, &check);
             out.push(Seed {
                 start: Start {
                     model_index: plan.k0,
@@ -102,8 +112,13 @@ pub(super) fn seeds(
             theta: pl.theta,
         };
         let start = start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p);
-        let verdict = verify::quick(fd.grid, outline, pl, &check);
+        let verdict = verify::quick(fd.grid, first, pl, &check);
         out.push(Seed { start, verdict });
+    }
+    if tiny.is_some() {
+        out = prefiltered(out, d.seed_prefilter, 4 * d.starts, |pl| {
+            verify::quick(fd.grid, outline, pl, &check)
+        });
     }
     // Best first, ties by center, then as made (a stable sort's order, by an unstable sort
     // of small keys: thousands of seeds a frame, most never looked at again).
@@ -132,6 +147,36 @@ pub(super) fn seeds(
         }
     }
     kept
+}
+
+/// The best `share` of `seeds` by their (tiny outline's) verdicts, at least `min_keep`,
+/// re-verified by `verify` (the seeds' outline), in their order as made.
+fn prefiltered(
+    seeds: Vec<Seed>,
+    share: f64,
+    min_keep: usize,
+    verify: impl Fn(Placement) -> Verdict,
+) -> Vec<Seed> {
+    let keep = ((seeds.len() as f64 * share).ceil() as usize)
+        .max(min_keep)
+        .min(seeds.len());
+    let mut order: Vec<usize> = (0..seeds.len()).collect();
+    order.sort_by(|&a, &b| {
+        seeds[b]
+            .verdict
+            .score
+            .total_cmp(&seeds[a].verdict.score)
+            .then(a.cmp(&b))
+    });
+    order.truncate(keep);
+    order.sort_unstable();
+    order
+        .into_iter()
+        .map(|i| Seed {
+            verdict: verify(seeds[i].verdict.placement),
+            ..seeds[i]
+        })
+        .collect()
 }
 
 /// Whether `|d| < h`, as `hypot` decides it, with a squared comparison away from the
@@ -242,6 +287,86 @@ mod tests {
             grid: &grid,
         };
         seeds(&fd, &m, &Outline::of(&m, 50), &p)
+    }
+
+    #[test]
+    fn the_prefilter_keeps_the_best_share_in_order_and_verifies_it_again() {
+        let seed = |x: f64, score: f64| Seed {
+            start: Start {
+                model_index: 0,
+                center: None,
+                pose: [x, 0.0, 1.0],
+                frame: Frame {
+                    scale: 1.0,
+                    theta: 0.0,
+                },
+            },
+            verdict: Verdict {
+                placement: Placement {
+                    t: [x, 0.0],
+                    scale: 1.0,
+                    aspect: 1.0,
+                    theta: 0.0,
+                },
+                support: score,
+                clutter: 0.0,
+                score,
+            },
+        };
+        let scores = [0.1, 0.9, 0.3, 0.8, 0.2, 0.7, 0.4, 0.6];
+        let all: Vec<Seed> = scores
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| seed(i as f64, s))
+            .collect();
+        // The second verification's score: ten times the seed's position.
+        let base = all[0].verdict;
+        let again = |pl: Placement| Verdict {
+            score: 10.0 * pl.t[0],
+            ..base
+        };
+        let kept = prefiltered(all.clone(), 0.5, 2, again);
+        let at: Vec<f64> = kept.iter().map(|s| s.start.pose[0]).collect();
+        assert_eq!(
+            at,
+            [1.0, 3.0, 5.0, 7.0],
+            "the four best (0.9, 0.8, 0.7, 0.6), as made"
+        );
+        assert!(
+            kept.iter()
+                .all(|s| s.verdict.score == 10.0 * s.start.pose[0])
+        );
+        // At least `min_keep`, at most all.
+        assert_eq!(prefiltered(all.clone(), 0.1, 3, again).len(), 3);
+        assert_eq!(prefiltered(all, 0.5, 20, again).len(), 8);
+    }
+
+    #[test]
+    fn prefiltered_seeds_carry_the_seeds_outline_verdict_and_keep_the_best() {
+        let full = apple_seeds_with(|d| d.seed_prefilter = 1.0);
+        let pre = apple_seeds_with(|d| d.seed_prefilter = 0.25);
+        assert!(!pre.is_empty());
+        // The clean apple's best seed survives the tiny outline's ranking, with the score
+        // of the seeds' outline.
+        let best = |v: &[Seed]| v.iter().map(|s| s.verdict.score).fold(0.0, f64::max);
+        assert_eq!(best(&pre), best(&full));
+        let p = Params::default();
+        let m = crate::model::build_builtin("apple", &p.model).unwrap();
+        let segs = verify::placed_outline_segments(
+            &m,
+            &Placement {
+                t: [120.0, 60.0],
+                scale: 0.8,
+                aspect: 1.0,
+                theta: 0.0,
+            },
+        );
+        let grid = SegmentGrid::new(&segs, 400, 300, 16.0);
+        let coarse = Outline::of(&m, 50);
+        for s in &pre {
+            let v = verify::quick(&grid, &coarse, s.verdict.placement, &verify::Check::of(&p));
+            assert_eq!(v.score, s.verdict.score);
+        }
     }
 
     #[test]
