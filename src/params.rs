@@ -934,6 +934,19 @@ mod tests {
     }
 
     #[test]
+    fn a_seed_prefilter_share_outside_0_to_1_is_named() {
+        for v in ["0", "1.5", "-0.25", ".nan"] {
+            let yaml = format!("detection:\n  seed_prefilter: {v}\n");
+            let err = Params::from_yaml(&yaml).unwrap_err();
+            assert!(
+                err.to_string().contains("detection.seed_prefilter"),
+                "{v}: {err}"
+            );
+        }
+        assert!(Params::from_yaml("detection:\n  seed_prefilter: 1\n").is_ok());
+    }
+
+    #[test]
     fn zero_particles_is_named() {
         let err = Params::from_yaml("filter:\n  particles: 0\n").unwrap_err();
         assert!(err.to_string().contains("filter.particles"), "{err}");
