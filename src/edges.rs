@@ -149,6 +149,11 @@ pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
     Ok(EdgeMap { binary, strength })
 }
 
+/// Row `y` of a row-major image `w` pixels wide.
+fn row<T>(v: &[T], w: usize, y: usize) -> &[T] {
+    &v[y * w..(y + 1) * w]
+}
+
 /// Sobel gradients and magnitude of an 8-bit image (borders replicated).
 ///
 /// Row by row, separably: each column's vertical smoothing `up + 2 mid + down` and difference
@@ -162,9 +167,12 @@ fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     // Columns -1 and w replicate columns 0 and w − 1.
     let mut smooth = vec![0i32; w + 2];
     let mut diff = vec![0i32; w + 2];
-    let row = |y: usize| &src[y * w..(y + 1) * w];
     for y in 0..h {
-        let (up, mid, down) = (row(y.saturating_sub(1)), row(y), row((y + 1).min(h - 1)));
+        let (up, mid, down) = (
+            row(src, w, y.saturating_sub(1)),
+            row(src, w, y),
+            row(src, w, (y + 1).min(h - 1)),
+        );
         for ((s, d), ((&u, &m), &dn)) in smooth[1..=w]
             .iter_mut()
             .zip(&mut diff[1..=w])
@@ -209,9 +217,6 @@ fn non_maximum_suppression(
     let mut maxima = Vec::new();
     if w < 3 || h < 3 {
         return (out, maxima);
-    }
-    fn row(v: &[f32], w: usize, y: usize) -> &[f32] {
-        &v[y * w..(y + 1) * w]
     }
     for y in 1..h - 1 {
         let (up, mid, down) = (row(mag, w, y - 1), row(mag, w, y), row(mag, w, y + 1));

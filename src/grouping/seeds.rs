@@ -160,15 +160,18 @@ fn prefiltered(
     let keep = ((seeds.len() as f64 * share).ceil() as usize)
         .max(min_keep)
         .min(seeds.len());
+    // The `keep` best by a total order (score, then as made): a selection, not a sort.
     let mut order: Vec<usize> = (0..seeds.len()).collect();
-    order.sort_by(|&a, &b| {
-        seeds[b]
-            .verdict
-            .score
-            .total_cmp(&seeds[a].verdict.score)
-            .then(a.cmp(&b))
-    });
-    order.truncate(keep);
+    if keep > 0 && keep < order.len() {
+        order.select_nth_unstable_by(keep - 1, |&a, &b| {
+            seeds[b]
+                .verdict
+                .score
+                .total_cmp(&seeds[a].verdict.score)
+                .then(a.cmp(&b))
+        });
+        order.truncate(keep);
+    }
     order.sort_unstable();
     order
         .into_iter()
@@ -255,10 +258,8 @@ mod tests {
         apple_seeds_with(|d| d.upright_seeds = upright)
     }
 
-    fn apple_seeds_with(tweak: impl FnOnce(&mut crate::params::DetectionParams)) -> Vec<Seed> {
-        let mut p = Params::default();
-        p.detection.vote_seeds = 0;
-        tweak(&mut p.detection);
+    /// The apple model and its outline's segments, placed upright in a 400x300 frame.
+    fn apple_scene(p: &Params) -> (crate::model::ShapeModel, Vec<crate::segments::Segment>) {
         let m = crate::model::build_builtin("apple", &p.model).unwrap();
         let truth = Placement {
             t: [120.0, 60.0],
@@ -267,6 +268,14 @@ mod tests {
             theta: 0.0,
         };
         let segs = verify::placed_outline_segments(&m, &truth);
+        (m, segs)
+    }
+
+    fn apple_seeds_with(tweak: impl FnOnce(&mut crate::params::DetectionParams)) -> Vec<Seed> {
+        let mut p = Params::default();
+        p.detection.vote_seeds = 0;
+        tweak(&mut p.detection);
+        let (m, segs) = apple_scene(&p);
         let range = crate::centers::RadiusRange {
             min: 2.0,
             max: 200.0,
@@ -351,16 +360,7 @@ mod tests {
         let best = |v: &[Seed]| v.iter().map(|s| s.verdict.score).fold(0.0, f64::max);
         assert_eq!(best(&pre), best(&full));
         let p = Params::default();
-        let m = crate::model::build_builtin("apple", &p.model).unwrap();
-        let segs = verify::placed_outline_segments(
-            &m,
-            &Placement {
-                t: [120.0, 60.0],
-                scale: 0.8,
-                aspect: 1.0,
-                theta: 0.0,
-            },
-        );
+        let (m, segs) = apple_scene(&p);
         let grid = SegmentGrid::new(&segs, 400, 300, 16.0);
         let coarse = Outline::of(&m, 50);
         for s in &pre {
