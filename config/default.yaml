@@ -14,6 +14,7 @@ edges:                      # Sect. 1: gray-level edge image
   canny_min_high: 40.0      # derived high threshold never below this (Sobel; a step of c gray levels ~ 4c)
   edge_map_threshold: 0.12  # given edge maps (e.g. Berkeley *_edges.tif): keep strength >= this * 255
   edge_map_low_ratio: 0.5   # hysteresis: weaker pixels down to this * threshold kept if connected
+  max_side: 0               # frames with a longer side than this are shrunk to it first, detections mapped back (pixels, 0 = off)
 
 segments:                   # Sect. 1: extended EM line fitting
   min_length: 8.0           # drop segments shorter than this (pixels)

@@ -61,6 +61,10 @@ pub struct EdgeParams {
     /// Hysteresis on a given edge map: weaker pixels down to this fraction of
     /// `edge_map_threshold` are kept where they connect to a pixel above it.
     pub edge_map_low_ratio: f32,
+    /// Frames whose longer side exceeds this many pixels are shrunk to it before the front
+    /// end, and their detections mapped back to the frame's pixels (0 = every frame at its
+    /// own size; [`crate::grouping::downscale`]).
+    pub max_side: u32,
 }
 
 impl Default for EdgeParams {
@@ -74,6 +78,7 @@ impl Default for EdgeParams {
             canny_min_high: 40.0,
             edge_map_threshold: 0.12,
             edge_map_low_ratio: 0.5,
+            max_side: 0,
         }
     }
 }
@@ -700,6 +705,11 @@ impl Params {
             0.0,
             1.0,
         );
+        c.holds(
+            "edges.max_side",
+            e.max_side == 0 || e.max_side >= 32,
+            "must be 0 (every frame at its own size) or at least 32 pixels",
+        );
         let s = &self.segments;
         c.non_negative("segments.min_length", s.min_length);
         c.at_least("segments.min_chain_pixels", s.min_chain_pixels, 2);
@@ -944,6 +954,21 @@ mod tests {
             );
         }
         assert!(Params::from_yaml("detection:\n  seed_prefilter: 1\n").is_ok());
+    }
+
+    #[test]
+    fn a_max_side_below_32_pixels_is_named_and_0_turns_it_off() {
+        for v in ["1", "31"] {
+            let err = Params::from_yaml(&format!("edges:\n  max_side: {v}\n")).unwrap_err();
+            assert!(err.to_string().contains("edges.max_side"), "{v}: {err}");
+        }
+        assert!(Params::from_yaml("edges:\n  max_side: -640\n").is_err());
+        for v in ["0", "32", "640"] {
+            assert!(
+                Params::from_yaml(&format!("edges:\n  max_side: {v}\n")).is_ok(),
+                "{v}"
+            );
+        }
     }
 
     #[test]

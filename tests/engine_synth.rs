@@ -292,3 +292,53 @@ fn the_stages_time_themselves_within_the_frame() {
         st.elapsed_ms
     );
 }
+
+/// A frame larger than `edges.max_side` is processed shrunk: its detections are those of
+/// the shrunk frame, mapped back to the frame's pixels, and the object is still found and
+/// grouped there. Edge maps alike (shrunk by their maximum).
+#[test]
+fn a_frame_beyond_max_side_is_processed_shrunk_and_answered_in_its_own_pixels() {
+    use contour_grouping::grouping::downscale;
+    let sc = scene("bottle", 1280, 960, [700.0, 460.0], 520.0, |_| {});
+    let m = model::build_builtin("bottle", &Params::default().model).expect("model");
+    let mut params = Params::default();
+    params.edges.max_side = 640;
+    let shrunk = Pipeline::new(params, vec![m.clone()]).expect("pipeline");
+    let full = Pipeline::new(Params::default(), vec![m]).expect("pipeline");
+    let size = downscale::processing_size(1280, 960, 640).expect("shrunk");
+    assert_eq!(size, (640, 480));
+    let back = downscale::Back::new(size, (1280, 960));
+    for edge_map in [false, true] {
+        let (input, small) = if edge_map {
+            (
+                sc.outlines[0].clone(),
+                downscale::edge_map(&sc.outlines[0], size),
+            )
+        } else {
+            (sc.image.clone(), downscale::photograph(&sc.image, size))
+        };
+        let got = shrunk
+            .run(FrameInput::gray(&input, edge_map), &mut NoObserver)
+            .expect("run");
+        assert_eq!((got.width, got.height), (1280, 960));
+        let mut want = full
+            .run(FrameInput::gray(&small, edge_map), &mut NoObserver)
+            .expect("run")
+            .detections;
+        want.iter_mut().for_each(|d| back.detection(d));
+        assert_eq!(got.detections, want, "edge map: {edge_map}");
+        let best = got.detections.first().expect("a detection");
+        let truth = sc.truth.objects[0].bbox;
+        let o = iou(&best.bbox, &truth);
+        assert!(
+            o >= 0.7,
+            "edge map {edge_map}: box {:?} vs {truth:?}, IoU {o:.2}",
+            best.bbox
+        );
+        let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
+        assert!(
+            p >= 0.9 && r >= 0.8,
+            "edge map {edge_map}: boundary precision {p:.2}, recall {r:.2}"
+        );
+    }
+}

@@ -6,6 +6,7 @@
 
 pub mod contour;
 pub mod detect;
+pub mod downscale;
 pub mod elastic;
 pub mod nms;
 pub mod observer;
@@ -264,7 +265,6 @@ impl Pipeline {
         observer: &mut dyn Observer,
     ) -> Result<FrameResult> {
         let start = std::time::Instant::now();
-        let p = &self.params;
         let (width, height) = input.dimensions()?;
         if let Some(c) = colour
             && c.dimensions() != (width, height)
@@ -278,6 +278,47 @@ impl Pipeline {
                 ),
             ));
         }
+        let Some(size) = downscale::processing_size(width, height, self.params.edges.max_side)
+        else {
+            return self.run_at_size(input, colour, observer, start);
+        };
+        // Shrunk to `edges.max_side`: the observer sees the processed frame, the result is
+        // in the frame's own pixels.
+        let (image, edges) = match input {
+            FrameInput::Image(i) => (Some(downscale::photograph(i, size)), None),
+            FrameInput::EdgeMap(e) => (None, Some(downscale::edge_map(e, size))),
+            FrameInput::ImageAndEdges { image, edges } => (
+                Some(downscale::photograph(image, size)),
+                Some(downscale::edge_map(edges, size)),
+            ),
+        };
+        let small = match (&image, &edges) {
+            (Some(image), Some(edges)) => FrameInput::ImageAndEdges { image, edges },
+            (Some(image), None) => FrameInput::Image(image),
+            (None, Some(edges)) => FrameInput::EdgeMap(edges),
+            (None, None) => unreachable!("every input has an image or an edge map"),
+        };
+        let colour = colour.map(|c| downscale::colour(c, size));
+        let mut result = self.run_at_size(small, colour.as_ref(), observer, start)?;
+        let back = downscale::Back::new(size, (width, height));
+        result.detections.iter_mut().for_each(|d| back.detection(d));
+        result.width = width;
+        result.height = height;
+        result.stats.elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(result)
+    }
+
+    /// [`Pipeline::run_coloured`] on a frame at the size it is processed at; `start` is when
+    /// the frame's processing began (the front end's time includes any shrinking).
+    fn run_at_size(
+        &self,
+        input: FrameInput<'_>,
+        colour: Option<&image::RgbImage>,
+        observer: &mut dyn Observer,
+        start: std::time::Instant,
+    ) -> Result<FrameResult> {
+        let p = &self.params;
+        let (width, height) = input.dimensions()?;
         let image = match input {
             FrameInput::Image(i) | FrameInput::ImageAndEdges { image: i, .. } => Some(i),
             FrameInput::EdgeMap(_) => None,
