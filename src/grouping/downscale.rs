@@ -140,12 +140,13 @@ mod tests {
         assert_eq!(small.get_pixel(3, 3)[0], 90);
         // Every source pixel lands in exactly one output pixel.
         let mut seen = vec![0u32; 12 * 8];
+        let mut one = GrayImage::new(12, 8);
+        for (x, y, p) in one.enumerate_pixels_mut() {
+            p[0] = (((x * 7 + y * 3) % 250) + 1) as u8;
+        }
+        let small = edge_map(&one, (4, 4));
         for (i, j) in (0..4).flat_map(|i| (0..4).map(move |j| (i, j))) {
-            let mut one = GrayImage::new(12, 8);
-            for (x, y, p) in one.enumerate_pixels_mut() {
-                p[0] = (((x as u32 * 7 + y as u32 * 3) % 250) + 1) as u8;
-            }
-            let v = edge_map(&one, (4, 4)).get_pixel(i, j)[0];
+            let v = small.get_pixel(i, j)[0];
             // The maximum over exactly the 3x2 block of pixel (i, j).
             let block = (3 * i..3 * i + 3).flat_map(|x| (2 * j..2 * j + 2).map(move |y| (x, y)));
             let want = block
