@@ -2,12 +2,13 @@
 //! `edges.max_side` is shrunk before the front end, and its detections are mapped back to the
 //! frame's own pixels. A camera's 1920x1080 frames then cost about what 640x360 ones do.
 //!
-//! A photograph is resampled with a triangle filter, which widens with the shrink factor
-//! (so it averages, not aliases). A given edge-strength map takes the maximum of the pixels
-//! each smaller pixel covers instead, since averaging would fade its one-pixel edges below
+//! A photograph is shrunk by averaging the pixels each smaller pixel covers (a box filter:
+//! no aliasing, and about half the front end's time of a triangle filter at 1280x960). A
+//! given edge-strength map takes the maximum of the pixels each smaller pixel covers
+//! instead, since averaging would fade its one-pixel edges below
 //! `edges.edge_map_threshold`.
 
-use image::imageops::{self, FilterType};
+use image::imageops;
 use image::{GrayImage, RgbImage};
 
 use super::Detection;
@@ -24,14 +25,14 @@ pub fn processing_size(width: u32, height: u32, max_side: u32) -> Option<(u32, u
     Some((side(width), side(height)))
 }
 
-/// A photograph at `size`: triangle-filtered.
+/// A photograph at `size`: each pixel the mean of those it covers (`imageops::thumbnail`).
 pub fn photograph(image: &GrayImage, size: (u32, u32)) -> GrayImage {
-    imageops::resize(image, size.0, size.1, FilterType::Triangle)
+    imageops::thumbnail(image, size.0, size.1)
 }
 
-/// A colour image at `size`: triangle-filtered, as [`photograph`].
+/// A colour image at `size`, as [`photograph`].
 pub fn colour(image: &RgbImage, size: (u32, u32)) -> RgbImage {
-    imageops::resize(image, size.0, size.1, FilterType::Triangle)
+    imageops::thumbnail(image, size.0, size.1)
 }
 
 /// An edge-strength map at `size`: each pixel the strongest of the pixels whose centres fall
@@ -156,7 +157,7 @@ mod tests {
             assert_eq!(Some(v), want, "({i}, {j})");
         }
         assert!(seen.iter().all(|&n| n == 1));
-        // A filtered photograph fades the same edge: why edge maps are not filtered.
+        // An averaged photograph fades the same edge: why edge maps are not averaged.
         assert!(photograph(&e, (4, 4)).get_pixel(1, 1)[0] < 120);
     }
 
