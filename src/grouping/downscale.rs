@@ -3,12 +3,11 @@
 //! frame's own pixels. A camera's 1920x1080 frames then cost about what 640x360 ones do.
 //!
 //! A photograph is shrunk by averaging the pixels each smaller pixel covers (a box filter:
-//! no aliasing, and about half the front end's time of a triangle filter at 1280x960). A
+//! no aliasing, and quicker than a triangle filter). A
 //! given edge-strength map takes the maximum of the pixels each smaller pixel covers
 //! instead, since averaging would fade its one-pixel edges below
 //! `edges.edge_map_threshold`.
 
-use image::imageops;
 use image::{GrayImage, RgbImage};
 
 use super::Detection;
@@ -25,14 +24,33 @@ pub fn processing_size(width: u32, height: u32, max_side: u32) -> Option<(u32, u
     Some((side(width), side(height)))
 }
 
-/// A photograph at `size`: each pixel the mean of those it covers (`imageops::thumbnail`).
+/// A photograph at `size`: each pixel the mean of those it covers (fast_image_resize's box
+/// convolution).
 pub fn photograph(image: &GrayImage, size: (u32, u32)) -> GrayImage {
-    imageops::thumbnail(image, size.0, size.1)
+    let mut out = GrayImage::new(size.0, size.1);
+    boxed(image, &mut out);
+    out
 }
 
 /// A colour image at `size`, as [`photograph`].
 pub fn colour(image: &RgbImage, size: (u32, u32)) -> RgbImage {
-    imageops::thumbnail(image, size.0, size.1)
+    let mut out = RgbImage::new(size.0, size.1);
+    boxed(image, &mut out);
+    out
+}
+
+/// `from` shrunk into `to` by a box filter.
+fn boxed<P>(from: &image::ImageBuffer<P, Vec<u8>>, to: &mut image::ImageBuffer<P, Vec<u8>>)
+where
+    P: image::Pixel<Subpixel = u8>,
+    image::ImageBuffer<P, Vec<u8>>:
+        fast_image_resize::IntoImageView + fast_image_resize::IntoImageViewMut,
+{
+    use fast_image_resize::{FilterType, ResizeAlg, ResizeOptions, Resizer};
+    let options = ResizeOptions::new().resize_alg(ResizeAlg::Convolution(FilterType::Box));
+    Resizer::new()
+        .resize(from, to, &options)
+        .expect("a gray or RGB image shrinks into another of its pixel type");
 }
 
 /// An edge-strength map at `size`: each pixel the strongest of the pixels whose centres fall
