@@ -1,12 +1,14 @@
 //! Benchmarks of the front end (Sect. 1) at camera resolution, 640x480: Canny edges of a
 //! photograph, line segments of those edges, both together, and segments of a Berkeley edge
 //! map (an ETHZ `*_edges.tif` scaled to 640x480 when the dataset is there, else the synthetic
-//! scene's gradient as a strength map).
+//! scene's gradient as a strength map); and a 1280x960 frame and edge map shrunk to 640x480
+//! (`edges.max_side`).
 
 use std::hint::black_box;
 use std::path::PathBuf;
 
 use contour_grouping::edges;
+use contour_grouping::grouping::downscale;
 use contour_grouping::params::Params;
 use contour_grouping::segments;
 use contour_grouping::synth::{Placement, SceneSpec, render};
@@ -93,6 +95,19 @@ fn bench_front_end(c: &mut Criterion) {
             let e = edges::from_edge_map(black_box(&map), &p.edges).expect("edge map");
             segments::fit(&e, &p.segments)
         })
+    });
+    g.finish();
+
+    // A camera's larger frame shrunk to the front end's 640x480 (`edges.max_side` 640): the
+    // photograph's box filter and the edge map's maximum.
+    let big = image::imageops::resize(&img, 1280, 960, image::imageops::FilterType::Triangle);
+    let big_map = image::imageops::resize(&map, 1280, 960, image::imageops::FilterType::Nearest);
+    let mut g = c.benchmark_group("shrink_1280x960_to_640x480");
+    g.bench_function("photograph", |b| {
+        b.iter(|| downscale::photograph(black_box(&big), (640, 480)))
+    });
+    g.bench_function("edge_map", |b| {
+        b.iter(|| downscale::edge_map(black_box(&big_map), (640, 480)))
     });
     g.finish();
 }

@@ -70,17 +70,26 @@ pub fn edge_map(edges: &GrayImage, size: (u32, u32)) -> GrayImage {
             .collect()
     };
     let (xs, ys) = (spans(w, size.0), spans(h, size.1));
-    GrayImage::from_fn(size.0, size.1, |i, j| {
-        let (x0, x1) = xs[i as usize];
-        let (y0, y1) = ys[j as usize];
-        let mut m = 0u8;
-        for y in y0..y1 {
-            for x in x0..x1 {
-                m = m.max(edges.get_pixel(x, y)[0]);
+    // Row by row: the columns' maxima over the row's span, then over each column span.
+    let (raw, w) = (edges.as_raw(), w as usize);
+    let mut out = GrayImage::new(size.0, size.1);
+    let mut columns = vec![0u8; w];
+    for (row, &(y0, y1)) in out.chunks_exact_mut(size.0 as usize).zip(&ys) {
+        columns.fill(0);
+        for y in y0 as usize..y1 as usize {
+            for (m, &v) in columns.iter_mut().zip(&raw[y * w..(y + 1) * w]) {
+                *m = (*m).max(v);
             }
         }
-        image::Luma([m])
-    })
+        for (o, &(x0, x1)) in row.iter_mut().zip(&xs) {
+            *o = columns[x0 as usize..x1 as usize]
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(0);
+        }
+    }
+    out
 }
 
 /// Maps points of the processed frame back to the frame's own pixels (pixel centres onto
