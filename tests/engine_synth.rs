@@ -341,4 +341,22 @@ fn a_frame_beyond_max_side_is_processed_shrunk_and_answered_in_its_own_pixels() 
             "edge map {edge_map}: boundary precision {p:.2}, recall {r:.2}"
         );
     }
+    // An image with its edge map: both shrunk, each its own way.
+    let both = FrameInput::ImageAndEdges {
+        image: &sc.image,
+        edges: &sc.outlines[0],
+    };
+    let (image, edges) = (
+        downscale::photograph(&sc.image, size),
+        downscale::edge_map(&sc.outlines[0], size),
+    );
+    let got = shrunk.run(both, &mut NoObserver).expect("run").detections;
+    let small = FrameInput::ImageAndEdges {
+        image: &image,
+        edges: &edges,
+    };
+    let mut want = full.run(small, &mut NoObserver).expect("run").detections;
+    want.iter_mut().for_each(|d| back.detection(d));
+    assert!(!got.is_empty());
+    assert_eq!(got, want);
 }

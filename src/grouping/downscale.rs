@@ -10,7 +10,7 @@
 
 use image::{GrayImage, RgbImage};
 
-use super::Detection;
+use super::{Detection, FrameInput};
 
 /// The size a `width` x `height` frame is processed at, or `None` when it is processed at its
 /// own size (`max_side` 0, or its longer side within `max_side`).
@@ -22,6 +22,37 @@ pub fn processing_size(width: u32, height: u32, max_side: u32) -> Option<(u32, u
     let s = max_side as f64 / longer as f64;
     let side = |v: u32| ((v as f64 * s).round() as u32).clamp(1, max_side);
     Some((side(width), side(height)))
+}
+
+/// A frame's input shrunk to the size it is processed at.
+#[derive(Debug, Clone)]
+pub enum Shrunk {
+    Image(GrayImage),
+    EdgeMap(GrayImage),
+    ImageAndEdges { image: GrayImage, edges: GrayImage },
+}
+
+impl Shrunk {
+    /// `input` at `size`: its photograph by [`photograph`], its edge map by [`edge_map`].
+    pub fn of(input: FrameInput<'_>, size: (u32, u32)) -> Self {
+        match input {
+            FrameInput::Image(i) => Shrunk::Image(photograph(i, size)),
+            FrameInput::EdgeMap(e) => Shrunk::EdgeMap(edge_map(e, size)),
+            FrameInput::ImageAndEdges { image, edges } => Shrunk::ImageAndEdges {
+                image: photograph(image, size),
+                edges: edge_map(edges, size),
+            },
+        }
+    }
+
+    /// The pipeline's input.
+    pub fn input(&self) -> FrameInput<'_> {
+        match self {
+            Shrunk::Image(i) => FrameInput::Image(i),
+            Shrunk::EdgeMap(e) => FrameInput::EdgeMap(e),
+            Shrunk::ImageAndEdges { image, edges } => FrameInput::ImageAndEdges { image, edges },
+        }
+    }
 }
 
 /// A photograph at `size`: each pixel the mean of those it covers (fast_image_resize's box

@@ -257,7 +257,9 @@ impl Pipeline {
 
     /// [`Pipeline::run`] with the frame's colour image as well (of the frame's size): each
     /// detection's score is then multiplied by its region contrast to the power
-    /// `detection.region_power` ([`region::contrast`]).
+    /// `detection.region_power` ([`region::contrast`]). A frame longer than
+    /// `edges.max_side` is processed shrunk, and answered in its own pixels
+    /// ([`downscale`]).
     pub fn run_coloured(
         &self,
         input: FrameInput<'_>,
@@ -284,22 +286,9 @@ impl Pipeline {
         };
         // Shrunk to `edges.max_side`: the observer sees the processed frame, the result is
         // in the frame's own pixels.
-        let (image, edges) = match input {
-            FrameInput::Image(i) => (Some(downscale::photograph(i, size)), None),
-            FrameInput::EdgeMap(e) => (None, Some(downscale::edge_map(e, size))),
-            FrameInput::ImageAndEdges { image, edges } => (
-                Some(downscale::photograph(image, size)),
-                Some(downscale::edge_map(edges, size)),
-            ),
-        };
-        let small = match (&image, &edges) {
-            (Some(image), Some(edges)) => FrameInput::ImageAndEdges { image, edges },
-            (Some(image), None) => FrameInput::Image(image),
-            (None, Some(edges)) => FrameInput::EdgeMap(edges),
-            (None, None) => unreachable!("every input has an image or an edge map"),
-        };
+        let small = downscale::Shrunk::of(input, size);
         let colour = colour.map(|c| downscale::colour(c, size));
-        let mut result = self.run_at_size(small, colour.as_ref(), observer, start)?;
+        let mut result = self.run_at_size(small.input(), colour.as_ref(), observer, start)?;
         let back = downscale::Back::new(size, (width, height));
         result.detections.iter_mut().for_each(|d| back.detection(d));
         result.width = width;
