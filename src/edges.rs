@@ -108,7 +108,7 @@ fn check_size(img: &GrayImage, what: &str) -> Result<()> {
 
 /// Sect. 1: Canny edges of a gray image.
 ///
-/// Gaussian smoothing (`blur_sigma`, imageproc), Sobel gradients, non-maximum suppression along
+/// Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel gradients, non-maximum suppression along
 /// the quantised gradient direction, hysteresis with 8-connectivity. Thresholds are
 /// `canny_low`/`canny_high` when given, else derived from the image: the high threshold is the
 /// `canny_high_quantile` of the gradient magnitudes of the pixels that survive non-maximum
@@ -121,7 +121,7 @@ pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let blurred;
     let src = if p.blur_sigma > 0.0 {
-        blurred = imageproc::filter::gaussian_blur_f32(img, p.blur_sigma);
+        blurred = gaussian_blur(img, p.blur_sigma);
         &blurred
     } else {
         img
@@ -150,6 +150,72 @@ pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
 }
 
 /// Row `y` of a row-major image `w` pixels wide.
+/// `imageproc::filter::gaussian_blur_f32` of an 8-bit image, bit for bit, row by row.
+///
+/// The same kernel (radius `⌈2σ⌉`, normalised), the same `f32` products summed tap by tap in
+/// the same order, the same truncating clamp to `u8` after each pass, borders replicated. Only
+/// the loops differ: each pass runs along whole rows (the horizontal one over a row padded at
+/// both ends), which the compiler vectorises; imageproc's generic loops go pixel by pixel.
+fn gaussian_blur(img: &GrayImage, sigma: f32) -> GrayImage {
+    let radius = (2.0 * sigma).ceil() as usize;
+    // imageproc's `gaussian_pdf` and `gaussian_kernel_f32`, as written there.
+    let pdf = |x: f32| {
+        (sigma * (2.0 * std::f32::consts::PI).sqrt()).recip()
+            * (-x.powi(2) / (2.0 * sigma.powi(2))).exp()
+    };
+    let mut kernel = vec![0f32; 2 * radius + 1];
+    for i in 0..=radius {
+        kernel[radius + i] = pdf(i as f32);
+        kernel[radius - i] = pdf(i as f32);
+    }
+    let sum: f32 = kernel.iter().sum();
+    kernel.iter_mut().for_each(|k| *k /= sum);
+    // imageproc's `Clamp<f32> for u8`.
+    let clamp = |x: f32| {
+        if x < 255.0 {
+            if x > 0.0 { x as u8 } else { 0 }
+        } else {
+            255
+        }
+    };
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let src = img.as_raw();
+    let mut acc = vec![0f32; w];
+    // Horizontal: each row padded by `radius` replicated pixels at either end.
+    let mut across = vec![0u8; w * h];
+    let mut padded = vec![0f32; w + 2 * radius];
+    for y in 0..h {
+        let line = row(src, w, y);
+        for (j, v) in padded.iter_mut().enumerate() {
+            *v = line[j.saturating_sub(radius).min(w - 1)] as f32;
+        }
+        acc.fill(0.0);
+        for (i, &k) in kernel.iter().enumerate() {
+            for (a, &v) in acc.iter_mut().zip(&padded[i..i + w]) {
+                *a += v * k;
+            }
+        }
+        for (o, &a) in across[y * w..(y + 1) * w].iter_mut().zip(&acc) {
+            *o = clamp(a);
+        }
+    }
+    // Vertical: the rows `y + i − radius`, clamped to the image.
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        acc.fill(0.0);
+        for (i, &k) in kernel.iter().enumerate() {
+            let r = (y + i).saturating_sub(radius).min(h - 1);
+            for (a, &v) in acc.iter_mut().zip(row(&across, w, r)) {
+                *a += v as f32 * k;
+            }
+        }
+        for (o, &a) in out[y * w..(y + 1) * w].iter_mut().zip(&acc) {
+            *o = clamp(a);
+        }
+    }
+    GrayImage::from_raw(w as u32, h as u32, out).expect("w x h pixels")
+}
+
 fn row<T>(v: &[T], w: usize, y: usize) -> &[T] {
     &v[y * w..(y + 1) * w]
 }
@@ -456,6 +522,31 @@ mod tests {
                     reference_sobel_nms(&src, w, h),
                     "{w}x{h}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn the_blur_is_imageprocs_gaussian_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Images narrower and shorter than the kernel too (both of imageproc's code paths).
+        for (w, h) in [(1, 1), (1, 7), (7, 1), (3, 4), (9, 9), (40, 23), (97, 64)] {
+            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
+            // Blocks of white and black: sums at the clamp's ends.
+            let blocky: Vec<u8> = (0..w * h)
+                .map(|i| noise[i / 5] & 0x80)
+                .map(|v| v | (v >> 1))
+                .collect();
+            for raw in [noise, blocky] {
+                let img = GrayImage::from_raw(w as u32, h as u32, raw).unwrap();
+                for sigma in [0.3, 0.8, 1.0, 1.4, 2.0, 3.2, 5.5] {
+                    assert_eq!(
+                        gaussian_blur(&img, sigma),
+                        imageproc::filter::gaussian_blur_f32(&img, sigma),
+                        "{w}x{h}, sigma {sigma}"
+                    );
+                }
             }
         }
     }
