@@ -108,11 +108,11 @@ fn check_size(img: &GrayImage, what: &str) -> Result<()> {
 
 /// Sect. 1: Canny edges of a gray image.
 ///
-/// Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel gradients, non-maximum suppression along
-/// the quantised gradient direction, hysteresis with 8-connectivity. Thresholds are
-/// `canny_low`/`canny_high` when given, else derived from the image: the high threshold is the
-/// `canny_high_quantile` of the gradient magnitudes of the pixels that survive non-maximum
-/// suppression (never below `canny_min_high`), the low one `canny_low_ratio` of it.
+/// Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel gradients, non-maximum
+/// suppression along the quantised gradient direction, hysteresis with 8-connectivity.
+/// Thresholds are `canny_low`/`canny_high` when given, else derived from the image: the high
+/// threshold is the `canny_high_quantile` of the gradient magnitudes of the pixels that survive
+/// non-maximum suppression (never below `canny_min_high`), the low one `canny_low_ratio` of it.
 ///
 /// Departs from `imageproc::edges::canny` (whose sigma is fixed at 1.4 and which returns no
 /// gradient) because the segments need the strength and the thresholds need the gradient.
@@ -149,7 +149,6 @@ pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
     Ok(EdgeMap { binary, strength })
 }
 
-/// Row `y` of a row-major image `w` pixels wide.
 /// `imageproc::filter::gaussian_blur_f32` of an 8-bit image, bit for bit, row by row.
 ///
 /// The same kernel (radius `⌈2σ⌉`, normalised), the same `f32` products summed tap by tap in
@@ -216,6 +215,7 @@ fn gaussian_blur(img: &GrayImage, sigma: f32) -> GrayImage {
     GrayImage::from_raw(w as u32, h as u32, out).expect("w x h pixels")
 }
 
+/// Row `y` of a row-major image `w` pixels wide.
 fn row<T>(v: &[T], w: usize, y: usize) -> &[T] {
     &v[y * w..(y + 1) * w]
 }

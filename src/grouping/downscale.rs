@@ -3,9 +3,8 @@
 //! frame's own pixels. A camera's 1920x1080 frames then cost about what 640x360 ones do.
 //!
 //! A photograph is shrunk by averaging the pixels each smaller pixel covers (a box filter:
-//! no aliasing, and quicker than a triangle filter). A
-//! given edge-strength map takes the maximum of the pixels each smaller pixel covers
-//! instead, since averaging would fade its one-pixel edges below
+//! no aliasing, and quicker than a triangle filter). A given edge-strength map takes the
+//! maximum of those pixels instead, since averaging would fade its one-pixel edges below
 //! `edges.edge_map_threshold`.
 
 use image::{GrayImage, RgbImage};
