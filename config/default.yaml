@@ -121,5 +121,8 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   bbox: outline_and_contour  # a detection's box holds: outline (the placed model outline and its open ends' segments), contour (the grouped segments alone), outline_and_contour
   trace_reach: 3.0          # the bent outline is traced onto the edges before grouping: points move along their normals up to this many verification tolerances (0 = off)
   trace_step: 0.125         # tracing: offsets along the normal this many tolerances apart; neighbours at most one offset apart
-  trace_support: 1.0        # tracing: a point's support counts segments within this many tolerances (orientation matching)
+  trace_support: 1.5        # tracing: a point's support counts segments within this many tolerances (orientation matching)
   trace_prior: 0.01         # tracing: cost per offset step away from the bent outline (support is at most 1 per point)
+  trace_colour: 1.0         # tracing a colour frame: support times (1 - w + w * how well the edge separates the outline's region's colours from its surround's) (0 = edges only)
+  trace_colour_ratio: 3.0   # ... an edge separates fully when its sides' colour log-ratios (region against surround) differ by this much
+  trace_colour_offset: 0.4  # ... each side read this many tolerances (and twice that) off the edge, at least 1.5 px; region and surround as region_ring / region_cells

@@ -490,11 +490,27 @@ pub struct DetectionParams {
     /// (precision 1.00 to 0.83 in one scene of `tests/engine_synth.rs`).
     pub trace_step: f64,
     /// Tracing: a point's support at an offset counts the segments within this many
-    /// tolerances of it (orientation matching).
+    /// tolerances of it (orientation matching). 1.5 with `trace_colour` (boundary P / R
+    /// 0.830 / 0.718 on ETHZ, 1.25 and 2: 0.830 / 0.718 and 0.831 / 0.718); without colours
+    /// 1 and 1.5 give 0.820 / 0.712 and 0.820 / 0.714.
     pub trace_support: f64,
     /// Tracing: the cost of each offset step away from the bent outline, against a
     /// support of at most 1 per point (so that where no edge backs it the trace stays).
     pub trace_prior: f64,
+    /// Tracing on a colour frame: how much a point's support at an offset depends on how
+    /// well an edge there separates the colours of the bent outline's region from those of
+    /// its surround ([`crate::grouping::region::ColourModel`]); the support is multiplied by
+    /// `1 − w + w · separation`. 0 = off; gray frames and edge maps alone are traced by the
+    /// edges only. 1: boundary P / R 0.830 / 0.718 against 0.820 / 0.714 at the same
+    /// `trace_support` (ETHZ development split, the same detection rates; seeds 2 and 3
+    /// alike), for about 1.6 ms more a pair.
+    pub trace_colour: f64,
+    /// Tracing on a colour frame: the difference of the two sides' colour log-ratios
+    /// (inside against surround) at which an edge counts as fully separating.
+    pub trace_colour_ratio: f64,
+    /// Tracing on a colour frame: each side's colours are read this many tolerances (and
+    /// twice that) off the edge, at least 1.5 px.
+    pub trace_colour_offset: f64,
 }
 
 /// What a detection's box encloses (`detection.bbox`).
@@ -566,8 +582,11 @@ impl Default for DetectionParams {
             bbox: BoxFrom::OutlineAndContour,
             trace_reach: 3.0,
             trace_step: 0.125,
-            trace_support: 1.0,
+            trace_support: 1.5,
             trace_prior: 0.01,
+            trace_colour: 1.0,
+            trace_colour_ratio: 3.0,
+            trace_colour_offset: 0.4,
         }
     }
 }
@@ -793,6 +812,9 @@ impl Params {
         c.positive("detection.trace_step", d.trace_step);
         c.positive("detection.trace_support", d.trace_support);
         c.non_negative("detection.trace_prior", d.trace_prior);
+        c.within("detection.trace_colour", d.trace_colour, 0.0, 1.0);
+        c.positive("detection.trace_colour_ratio", d.trace_colour_ratio);
+        c.positive("detection.trace_colour_offset", d.trace_colour_offset);
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
         c.within("detection.max_aspect", d.max_aspect, 1.0, 4.0);
         c.positive("detection.verify_tolerance", d.verify_tolerance);

@@ -21,6 +21,7 @@ use super::Detection;
 use super::detect::FrameData;
 use super::elastic::Bent;
 use super::outline::Outline;
+use super::region::ColourModel;
 use super::support::SegmentGrid;
 use super::trace::{Trace, trace};
 use super::verify::{Verdict, bbox_of};
@@ -240,7 +241,24 @@ pub fn detection(
     let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
     // Its segments are grouped along it as traced onto the edges.
     let tr = Trace::of(&p.detection);
-    let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr);
+    // On a colour frame each edge counts by how well it separates the colours of the bent
+    // outline's region from its surround's (`detection.trace_colour`).
+    let d = &p.detection;
+    let colours = fd.colour.filter(|_| d.trace_colour > 0.0).and_then(|c| {
+        let ring = d.region_ring * (ob[2] - ob[0]).hypot(ob[3] - ob[1]);
+        ColourModel::of(c, bent_pts, ring, d.region_cells)
+    });
+    let offset = (d.trace_colour_offset * tau).max(1.5);
+    let separating = |q: [f64; 2], n: [f64; 2]| {
+        let s = colours
+            .as_ref()
+            .map_or(1.0, |m| m.separation(q, n, offset, d.trace_colour_ratio));
+        1.0 - d.trace_colour + d.trace_colour * s
+    };
+    let weight: Option<&dyn Fn([f64; 2], [f64; 2]) -> f64> = colours
+        .as_ref()
+        .map(|_| &separating as &dyn Fn([f64; 2], [f64; 2]) -> f64);
+    let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr, weight);
     let min_along = p.detection.contour_along;
     let (walk_tol, tol) = (
         p.detection.contour_walk_tolerance * tau,

@@ -74,6 +74,9 @@ pub struct FrameData<'a> {
     pub centers: &'a [CenterPoint],
     pub scene: Scene<'a>,
     pub grid: &'a SegmentGrid<'a>,
+    /// The frame's colour image, when it has one (the trace weighs edges by the colours
+    /// they separate, `detection.trace_colour`).
+    pub colour: Option<&'a image::RgbImage>,
 }
 
 /// An angle in `[-π, π)`.

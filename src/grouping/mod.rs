@@ -255,9 +255,11 @@ impl Pipeline {
         self.run_coloured(input, None, observer)
     }
 
-    /// [`Pipeline::run`] with the frame's colour image as well (of the frame's size): each
-    /// detection's score is then multiplied by its region contrast to the power
-    /// `detection.region_power` ([`region::contrast`]). A frame longer than
+    /// [`Pipeline::run`] with the frame's colour image as well (of the frame's size): the
+    /// outline is traced onto the edges that separate its region's colours from its
+    /// surround's (`detection.trace_colour`, [`region::ColourModel`]), and each detection's
+    /// score is multiplied by its region contrast to the power `detection.region_power`
+    /// ([`region::contrast`]). A frame longer than
     /// `edges.max_side` is processed shrunk, and answered in its own pixels
     /// ([`downscale`]).
     pub fn run_coloured(
@@ -334,6 +336,7 @@ impl Pipeline {
                 index: &index,
             },
             grid: &grid,
+            colour,
         };
         let front_end_ms = start.elapsed().as_secs_f64() * 1e3;
         let mut detections = Vec::new();

@@ -2,7 +2,9 @@
 //! from those just around it. An object's contour separates two regions; an outline pieced
 //! together from clutter mostly runs through one (the colours differ little across it). The
 //! detection's score is multiplied by `(χ² + 0.001)^detection.region_power` when the
-//! frame's colour image is known ([`super::Pipeline::run_coloured`]).
+//! frame's colour image is known ([`super::Pipeline::run_coloured`]). The same two
+//! histograms, for the bent outline before its contour is grouped, tell the trace which
+//! edges separate the region from its surround ([`ColourModel`]).
 
 use image::{GrayImage, Luma, RgbImage};
 use imageproc::distance_transform::euclidean_squared_distance_transform;
@@ -55,19 +57,36 @@ pub fn contrast(
     while corners.len() > 1 && corners.first() == corners.last() {
         corners.pop();
     }
+    let r = ring * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1]);
+    match histograms(colour, &corners, r, cells) {
+        Some((hin, hout)) => chi2(&hin, &hout),
+        None => 0.0,
+    }
+}
+
+/// The colour histograms (8 levels a channel, each normalised to sum 1) of the region the
+/// closed polygon `corners` encloses (even-odd) and of its surround, the pixels outside it
+/// within `r` pixels, measured on a grid of at most `cells` cells along the window's longer
+/// side (0: every pixel). `None` when the polygon has fewer than three corners or either
+/// region has no pixel.
+fn histograms(
+    colour: &RgbImage,
+    corners: &[[f64; 2]],
+    r: f64,
+    cells: usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
     if corners.len() < 3 {
-        return 0.0;
+        return None;
     }
     let (w, h) = (colour.width() as f64, colour.height() as f64);
-    let r = ring * (bbox[2] - bbox[0]).hypot(bbox[3] - bbox[1]);
     // The window: the polygon's box grown by the ring, within the image.
-    let [x0, y0, x1, y1] = super::verify::bbox_of(&corners);
+    let [x0, y0, x1, y1] = super::verify::bbox_of(corners);
     let x0 = (x0 - r).floor().clamp(0.0, w) as u32;
     let y0 = (y0 - r).floor().clamp(0.0, h) as u32;
     let x1 = (x1 + r).ceil().clamp(0.0, w) as u32;
     let y1 = (y1 + r).ceil().clamp(0.0, h) as u32;
     if x1 <= x0 || y1 <= y0 {
-        return 0.0;
+        return None;
     }
     // Pixels per cell: cell (i, j) holds the pixels from (x0 + k i, y0 + k j) on and
     // stands for them by its centre pixel.
@@ -87,12 +106,7 @@ pub fn contrast(
         .collect();
     let inside = fill_even_odd(&poly, gw, gh);
     let d2 = euclidean_squared_distance_transform(&inside);
-    let bins = LEVELS * LEVELS * LEVELS;
-    let (mut hin, mut hout) = (vec![0.0; bins], vec![0.0; bins]);
-    let bin = |c: &image::Rgb<u8>| {
-        let q = |v: u8| v as usize * LEVELS / 256;
-        (q(c[0]) * LEVELS + q(c[1])) * LEVELS + q(c[2])
-    };
+    let (mut hin, mut hout) = (vec![0.0; BINS], vec![0.0; BINS]);
     let r2 = (r / kf) * (r / kf);
     for (i, j, v) in inside.enumerate_pixels() {
         let c = colour.get_pixel(
@@ -107,11 +121,66 @@ pub fn contrast(
     }
     let (nin, nout): (f64, f64) = (hin.iter().sum(), hout.iter().sum());
     if nin == 0.0 || nout == 0.0 {
-        return 0.0;
+        return None;
     }
     hin.iter_mut().for_each(|v| *v /= nin);
     hout.iter_mut().for_each(|v| *v /= nout);
-    chi2(&hin, &hout)
+    Some((hin, hout))
+}
+
+/// Histogram bins: `LEVELS` a channel.
+const BINS: usize = LEVELS * LEVELS * LEVELS;
+
+/// The histogram bin of a colour.
+fn bin(c: &image::Rgb<u8>) -> usize {
+    let q = |v: u8| v as usize * LEVELS / 256;
+    (q(c[0]) * LEVELS + q(c[1])) * LEVELS + q(c[2])
+}
+
+/// Which side of a boundary is the object's, by colour: the log-ratio of a region's colour
+/// histogram to its surround's (each bin smoothed by `1 / BINS` of a sample), for one
+/// placed outline. The trace ([`super::trace`]) weighs the edges it may follow by how well
+/// they separate the two: an edge beside the instance's boundary (a shadow, a neighbour's
+/// side) has the surround's colours on both sides of it.
+pub struct ColourModel<'a> {
+    colour: &'a RgbImage,
+    log_ratio: Vec<f64>,
+}
+
+impl<'a> ColourModel<'a> {
+    /// The model of the region the closed outline `pts` encloses against its surround within
+    /// `r` pixels (8 levels a channel, on a grid of at most `cells` cells along the window's
+    /// longer side, as [`contrast`] measures them); `None` when either region is empty.
+    pub fn of(colour: &'a RgbImage, pts: &[[f64; 2]], r: f64, cells: usize) -> Option<Self> {
+        let (hin, hout) = histograms(colour, pts, r, cells)?;
+        let e = 1.0 / BINS as f64;
+        let log_ratio = hin
+            .iter()
+            .zip(&hout)
+            .map(|(a, b)| ((a + e) / (b + e)).ln())
+            .collect();
+        Some(ColourModel { colour, log_ratio })
+    }
+
+    /// The log-ratio at pixel `p` (rounded; clamped into the image).
+    pub fn at(&self, p: [f64; 2]) -> f64 {
+        let (w, h) = (self.colour.width(), self.colour.height());
+        let x = (p[0].round().max(0.0) as u32).min(w - 1);
+        let y = (p[1].round().max(0.0) as u32).min(h - 1);
+        self.log_ratio[bin(self.colour.get_pixel(x, y))]
+    }
+
+    /// How well a boundary at `p` with unit normal `n` separates the region from its
+    /// surround: the difference of the mean log-ratios at `d` and `2d` on either side,
+    /// over `full`, at most 1.
+    pub fn separation(&self, p: [f64; 2], n: [f64; 2], d: f64, full: f64) -> f64 {
+        let side = |s: f64| {
+            (self.at([p[0] + s * d * n[0], p[1] + s * d * n[1]])
+                + self.at([p[0] + 2.0 * s * d * n[0], p[1] + 2.0 * s * d * n[1]]))
+                / 2.0
+        };
+        ((side(1.0) - side(-1.0)).abs() / full).min(1.0)
+    }
 }
 
 /// The cells of a `gw` x `gh` grid whose centres (the integer points) lie inside the closed
@@ -252,6 +321,43 @@ mod tests {
             contrast(&img, &off, &[540.0, 40.0, 580.0, 80.0], 0.15, 0),
             0.0
         );
+    }
+
+    #[test]
+    fn the_colour_model_separates_across_the_region_boundary_only() {
+        // A red square [40, 80]^2 on blue; a shadow edge's both sides are blue.
+        let mut img = RgbImage::from_pixel(120, 120, image::Rgb([30, 60, 200]));
+        for y in 40..80 {
+            for x in 40..80 {
+                img.put_pixel(x, y, image::Rgb([220, 40, 20]));
+            }
+        }
+        let outline = [[40.0, 40.0], [80.0, 40.0], [80.0, 80.0], [40.0, 80.0]];
+        let m = ColourModel::of(&img, &outline, 15.0, 0).expect("both regions have pixels");
+        assert!(m.at([60.0, 60.0]) > 3.0, "inside: {}", m.at([60.0, 60.0]));
+        assert!(
+            m.at([100.0, 60.0]) < -3.0,
+            "outside: {}",
+            m.at([100.0, 60.0])
+        );
+        let right = [1.0, 0.0];
+        // On the square's right side, either way round the normal.
+        assert_eq!(m.separation([80.0, 60.0], right, 2.0, 3.0), 1.0);
+        assert_eq!(m.separation([80.0, 60.0], [-1.0, 0.0], 2.0, 3.0), 1.0);
+        // A parallel edge 8 px outside it, and one 8 px inside: one colour on both sides.
+        assert!(m.separation([88.0, 60.0], right, 2.0, 3.0) < 1e-9);
+        assert!(m.separation([72.0, 60.0], right, 2.0, 3.0) < 1e-9);
+        // Unsaturated (a large `full`): 3 px inside the side, one of the two samples on the
+        // outer side crosses it, and the separation is half that on the side.
+        let on = m.separation([80.0, 60.0], right, 2.0, 20.0);
+        let half = m.separation([77.0, 60.0], right, 2.0, 20.0);
+        assert!(on > 0.5 && on < 1.0, "{on}");
+        assert!((half - on / 2.0).abs() < 1e-9, "{half} against {on}");
+        // Reading off the image clamps to its border, without panicking.
+        assert!(m.separation([0.0, 0.0], right, 5.0, 3.0) < 1e-9);
+        // No pixels around the region: no model.
+        let whole = [[0.0, 0.0], [120.0, 0.0], [120.0, 120.0], [0.0, 120.0]];
+        assert!(ColourModel::of(&img, &whole, 15.0, 0).is_none());
     }
 
     #[test]

@@ -294,6 +294,7 @@ mod tests {
                 index: &index,
             },
             grid: &grid,
+            colour: None,
         };
         seeds(&fd, &m, &Outline::of(&m, 50), &p)
     }

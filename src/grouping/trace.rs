@@ -43,7 +43,10 @@ impl Trace {
 /// whose sine is `sin_tol`) less `prior` per offset step from the outline. Where two
 /// consecutive points lie more than three times the median spacing apart (the outline's
 /// separate curves, a line drawing's strokes) the chain is not linked; nor is the last
-/// point of a closed outline to its first (as in [`super::elastic::elastic_fit`]).
+/// point of a closed outline to its first (as in [`super::elastic::elastic_fit`]). With
+/// `weight`, a moved point's support is multiplied by `weight(point, unit normal)` (where
+/// it is not 0) before the prior is taken off: on a colour frame, how well an edge there
+/// separates the region's colours from the surround's ([`super::region::ColourModel`]).
 pub fn trace(
     grid: &SegmentGrid<'_>,
     pts: &[[f64; 2]],
@@ -51,6 +54,7 @@ pub fn trace(
     tau: f64,
     sin_tol: f64,
     tr: &Trace,
+    weight: Option<&dyn Fn([f64; 2], [f64; 2]) -> f64>,
 ) -> Vec<[f64; 2]> {
     let n = pts.len();
     let step = tr.step * tau;
@@ -93,6 +97,11 @@ pub fn trace(
             row,
         );
         for (j, g) in row.iter_mut().enumerate() {
+            if let Some(w) = weight
+                && *g > 0.0
+            {
+                *g *= w(moved(i, j), [-t[1], t[0]]);
+            }
             *g -= tr.prior * j.abs_diff(k) as f64;
         }
     }
@@ -169,7 +178,7 @@ mod tests {
         ];
         let grid = SegmentGrid::new(&segs, 300, 300, 16.0);
         let sin_tol = 30f64.to_radians().sin();
-        let out = trace(&grid, &pts, &tans, tau, sin_tol, &TR);
+        let out = trace(&grid, &pts, &tans, tau, sin_tol, &TR, None);
         assert_eq!(out.len(), pts.len());
         for (i, (p, q)) in pts.iter().zip(&out).enumerate() {
             let side = i / 50;
@@ -206,8 +215,47 @@ mod tests {
             tau,
             sin_tol,
             &Trace { reach: 0.0, ..TR },
+            None,
         );
         assert_eq!(still, pts);
+    }
+
+    #[test]
+    fn a_weight_moves_the_trace_onto_the_edge_it_favours() {
+        // A vertical stroke with two parallel edges, 4 px left and 6 px right of it: by
+        // the edges alone the nearer wins (the prior charges every offset step); weighed
+        // by a stand-in for the colours, 1 right of x = 150 and 0.1 left of it, the other.
+        let tau = 4.0;
+        let pts: Vec<[f64; 2]> = (0..40).map(|i| [150.0, 40.0 + 2.0 * i as f64]).collect();
+        let tans = vec![[0.0, 1.0]; pts.len()];
+        let segs = [
+            Segment::new([146.0, 30.0], [146.0, 130.0]),
+            Segment::new([156.0, 30.0], [156.0, 130.0]),
+        ];
+        let grid = SegmentGrid::new(&segs, 300, 300, 16.0);
+        let plain = trace(&grid, &pts, &tans, tau, 0.5, &TR, None);
+        assert!(
+            plain.iter().all(|q| (q[0] - 146.0).abs() <= 0.5),
+            "{plain:?}"
+        );
+        let calls = std::cell::Cell::new(0);
+        let favour = |q: [f64; 2], n: [f64; 2]| {
+            calls.set(calls.get() + 1);
+            // The normal is the tangent turned a quarter: -x for a downward tangent.
+            assert_eq!(n, [-1.0, 0.0]);
+            if q[0] > 150.0 { 1.0 } else { 0.1 }
+        };
+        let weighed = trace(&grid, &pts, &tans, tau, 0.5, &TR, Some(&favour));
+        assert!(
+            weighed.iter().all(|q| (q[0] - 156.0).abs() <= 0.5),
+            "{weighed:?}"
+        );
+        // Only offsets some edge backs are weighed: far fewer than every point's 49.
+        assert!(
+            calls.get() > 0 && calls.get() < 40 * 49 / 2,
+            "{}",
+            calls.get()
+        );
     }
 
     #[test]
@@ -223,7 +271,7 @@ mod tests {
             Segment::new([142.0, 30.0], [142.0, 110.0]),
         ];
         let grid = SegmentGrid::new(&segs, 300, 300, 16.0);
-        let out = trace(&grid, &pts, &tans, tau, 0.5, &TR);
+        let out = trace(&grid, &pts, &tans, tau, 0.5, &TR, None);
         assert!(out[..30].iter().zip(&pts).all(|(q, p)| q == p));
         // The normal of a downward tangent points to -x: the second stroke moves onto its
         // edge all along.
