@@ -118,6 +118,9 @@ detection:                  # hypotheses, scoring and non-maximum suppression
   contour_walk_tolerance: 2.5  # a segment the walk grouped joins when within this many verification tolerances of the traced outline
   contour_tolerance: 1.0    # any other segment (and a hole border's) joins when within this many verification tolerances
   contour_exclusive: 0.25   # one edge per stretch: a grouped piece owning (as the nearest) less than this share of the outline points it runs alongside is dropped (0 = off)
+  contour_colour_drop: 0.15  # colour frames: a grouped piece whose sides' colours separate region from surround by a mean below this is dropped (0 = off)
+  contour_colour_join: 0.5  # colour frames: other segments within contour_colour_tolerance of the traced outline join when their mean separation is at least this (0 = off)
+  contour_colour_tolerance: 2.0  # ... in verification tolerances
   bbox: outline_and_contour  # a detection's box holds: outline (the placed model outline and its open ends' segments), contour (the grouped segments alone), outline_and_contour
   trace_reach: 3.0          # the bent outline is traced onto the edges before grouping: points move along their normals up to this many verification tolerances (0 = off)
   trace_step: 0.125         # tracing: offsets along the normal this many tolerances apart; neighbours at most one offset apart

@@ -474,6 +474,22 @@ pub struct DetectionParams {
     /// / 0.705, 0.5: 0.827 / 0.687. The tolerances alone slide along a lower curve (walk
     /// tolerance 1.5 without it: 0.803 / 0.705).
     pub contour_exclusive: f64,
+    /// On a colour frame, a grouped piece (the walk's or another) whose two sides' colours
+    /// separate the bent outline's region from its surround by a mean below this
+    /// ([`crate::grouping::region::ColourModel::mean_separation`]) is dropped: a label's or a
+    /// shadow's edge, with one colour on both sides. 0 = off. With `contour_colour_join`
+    /// 0.5: boundary P / R 0.833 / 0.727 on the ETHZ development split against 0.830 /
+    /// 0.718 (0.1: 0.830 / 0.729; 0.2 without the join: 0.841 / 0.709, mean DR@0.4 0.910).
+    pub contour_colour_drop: f64,
+    /// On a colour frame, the image's other segments within `contour_colour_tolerance`
+    /// verification tolerances of the traced outline (rather than `contour_tolerance`) join
+    /// the contour when their mean separation is at least this. 0 = off. Seeds 2 and 3 (with
+    /// `contour_colour_drop` 0.15): 0.829 / 0.726 and 0.830 / 0.727 against 0.824 / 0.717
+    /// and 0.825 / 0.719, the mean DR@0.4 a giraffe fewer and a giraffe more.
+    pub contour_colour_join: f64,
+    /// See `contour_colour_join`. 2 (1.5 and 2.5 with the join at 0.5 and 0.6: 0.829 /
+    /// 0.724 and 0.829 / 0.732).
+    pub contour_colour_tolerance: f64,
     /// What a detection's box encloses ([`BoxFrom`]).
     pub bbox: BoxFrom,
     /// The bent outline is traced onto the image's edges before its segments are grouped
@@ -579,6 +595,9 @@ impl Default for DetectionParams {
             contour_walk_tolerance: 2.5,
             contour_tolerance: 1.0,
             contour_exclusive: 0.25,
+            contour_colour_drop: 0.15,
+            contour_colour_join: 0.5,
+            contour_colour_tolerance: 2.0,
             bbox: BoxFrom::OutlineAndContour,
             trace_reach: 3.0,
             trace_step: 0.125,
@@ -808,6 +827,22 @@ impl Params {
         c.positive("detection.contour_walk_tolerance", d.contour_walk_tolerance);
         c.positive("detection.contour_tolerance", d.contour_tolerance);
         c.within("detection.contour_exclusive", d.contour_exclusive, 0.0, 1.0);
+        c.within(
+            "detection.contour_colour_drop",
+            d.contour_colour_drop,
+            0.0,
+            1.0,
+        );
+        c.within(
+            "detection.contour_colour_join",
+            d.contour_colour_join,
+            0.0,
+            1.0,
+        );
+        c.positive(
+            "detection.contour_colour_tolerance",
+            d.contour_colour_tolerance,
+        );
         c.non_negative("detection.trace_reach", d.trace_reach);
         c.positive("detection.trace_step", d.trace_step);
         c.positive("detection.trace_support", d.trace_support);

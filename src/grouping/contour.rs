@@ -97,6 +97,22 @@ fn along_outline(
     Some((mid, piece))
 }
 
+/// Colours decide between grouped pieces `(outline index, segment, piece)`: the `near`
+/// candidates whose `separation` is at least `join` join `chosen` (none when `join` is 0),
+/// then every piece whose separation is below `drop` leaves it.
+fn by_colour(
+    chosen: &mut Vec<(usize, usize, Segment)>,
+    near: Vec<(usize, usize, Segment)>,
+    separation: impl Fn(&Segment) -> f64,
+    drop: f64,
+    join: f64,
+) {
+    if join > 0.0 {
+        chosen.extend(near.into_iter().filter(|(_, _, p)| separation(p) >= join));
+    }
+    chosen.retain(|(_, _, p)| separation(p) >= drop);
+}
+
 /// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
 /// `used` that starts within `tol` of the current point, runs along `dir` (orientation
 /// within `sin_tol`) and reaches farthest along it, until none does or the contour has
@@ -244,7 +260,9 @@ pub fn detection(
     // On a colour frame each edge counts by how well it separates the colours of the bent
     // outline's region from its surround's (`detection.trace_colour`).
     let d = &p.detection;
-    let colours = fd.colour.filter(|_| d.trace_colour > 0.0).and_then(|c| {
+    let by_colours =
+        d.trace_colour > 0.0 || d.contour_colour_drop > 0.0 || d.contour_colour_join > 0.0;
+    let colours = fd.colour.filter(|_| by_colours).and_then(|c| {
         let ring = d.region_ring * (ob[2] - ob[0]).hypot(ob[3] - ob[1]);
         ColourModel::of(c, bent_pts, ring, d.region_cells)
     });
@@ -257,6 +275,7 @@ pub fn detection(
     };
     let weight: Option<&dyn Fn([f64; 2], [f64; 2]) -> f64> = colours
         .as_ref()
+        .filter(|_| d.trace_colour > 0.0)
         .map(|_| &separating as &dyn Fn([f64; 2], [f64; 2]) -> f64);
     let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr, weight);
     let min_along = p.detection.contour_along;
@@ -290,6 +309,23 @@ pub fn detection(
     }
     let more = along_curve(fd, pts, tans, tol, sin_tol, min_along, &chosen);
     chosen.extend(more);
+    // On a colour frame the colours also decide which pieces belong
+    // (`detection.contour_colour_*`).
+    if let Some(m) = colours.as_ref() {
+        let near = if d.contour_colour_join > 0.0 {
+            let reach = d.contour_colour_tolerance * tau;
+            along_curve(fd, pts, tans, reach, sin_tol, min_along, &chosen)
+        } else {
+            Vec::new()
+        };
+        by_colour(
+            &mut chosen,
+            near,
+            |s| m.mean_separation(s, offset, d.trace_colour_ratio),
+            d.contour_colour_drop,
+            d.contour_colour_join,
+        );
+    }
     exclusive(
         &mut chosen,
         pts,
@@ -417,6 +453,42 @@ mod tests {
         );
         assert_eq!(along(Segment::new([90.0, 40.0], [110.0, 40.0]), 0.6), None);
         assert_eq!(along(Segment::new([110.0, 10.0], [110.0, 50.0]), 0.6), None);
+    }
+
+    #[test]
+    fn colours_drop_pieces_that_separate_nothing_and_let_far_ones_that_do_join() {
+        // The separation a stand-in colour model gives: each segment's by its x.
+        let sep = |s: &Segment| match s.a[0] as i64 {
+            100 => 0.9, // on the boundary
+            104 => 0.1, // a label's edge just inside
+            97 => 0.2,  // faint but separating a little
+            _ => 0.6,   // the far candidates: 110 and 112
+        };
+        let chosen = || {
+            vec![
+                (10, 0, Segment::new([100.0, 0.0], [100.0, 40.0])),
+                (30, 1, Segment::new([104.0, 20.0], [104.0, 50.0])),
+                (60, 2, Segment::new([97.0, 55.0], [97.0, 70.0])),
+            ]
+        };
+        let near = || {
+            vec![
+                (80, 3, Segment::new([110.0, 75.0], [110.0, 90.0])),
+                (90, 4, Segment::new([112.0, 90.0], [112.0, 99.0])),
+            ]
+        };
+        let ids = |c: &[(usize, usize, Segment)]| c.iter().map(|&(_, s, _)| s).collect::<Vec<_>>();
+        let mut c = chosen();
+        by_colour(&mut c, near(), sep, 0.15, 0.5);
+        assert_eq!(ids(&c), vec![0, 2, 3, 4]);
+        // A stricter drop takes the faint one too; a join above the far ones' 0.6 adds none.
+        let mut c = chosen();
+        by_colour(&mut c, near(), sep, 0.25, 0.7);
+        assert_eq!(ids(&c), vec![0]);
+        // Both off: as it was.
+        let mut c = chosen();
+        by_colour(&mut c, near(), sep, 0.0, 0.0);
+        assert_eq!(ids(&c), vec![0, 1, 2]);
     }
 
     #[test]

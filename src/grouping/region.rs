@@ -181,6 +181,28 @@ impl<'a> ColourModel<'a> {
         };
         ((side(1.0) - side(-1.0)).abs() / full).min(1.0)
     }
+
+    /// The mean [`ColourModel::separation`] along segment `s`, read every 2 px or so (at
+    /// least at its two ends).
+    pub fn mean_separation(&self, s: &Segment, d: f64, full: f64) -> f64 {
+        let l = (s.b[0] - s.a[0]).hypot(s.b[1] - s.a[1]);
+        if l <= 0.0 {
+            return 0.0;
+        }
+        let n = [-(s.b[1] - s.a[1]) / l, (s.b[0] - s.a[0]) / l];
+        let k = ((l / 2.0).ceil() as usize).max(2);
+        let at = |i: usize| {
+            let t = i as f64 / (k - 1) as f64;
+            [
+                s.a[0] + t * (s.b[0] - s.a[0]),
+                s.a[1] + t * (s.b[1] - s.a[1]),
+            ]
+        };
+        (0..k)
+            .map(|i| self.separation(at(i), n, d, full))
+            .sum::<f64>()
+            / k as f64
+    }
 }
 
 /// The cells of a `gw` x `gh` grid whose centres (the integer points) lie inside the closed
@@ -353,6 +375,16 @@ mod tests {
         let half = m.separation([77.0, 60.0], right, 2.0, 20.0);
         assert!(on > 0.5 && on < 1.0, "{on}");
         assert!((half - on / 2.0).abs() < 1e-9, "{half} against {on}");
+        // Along a segment: all of it on the side, or half of it (the rest 8 px inside).
+        let along = |a: [f64; 2], b: [f64; 2]| m.mean_separation(&Segment::new(a, b), 2.0, 3.0);
+        assert_eq!(along([80.0, 45.0], [80.0, 75.0]), 1.0);
+        let bent = along([80.0, 45.0], [80.0, 60.0]) + along([72.0, 60.0], [72.0, 75.0]);
+        assert!((bent / 2.0 - 0.5).abs() < 1e-9, "{bent}");
+        assert_eq!(
+            along([80.0, 45.0], [80.0, 45.0]),
+            0.0,
+            "a point separates nothing"
+        );
         // Reading off the image clamps to its border, without panicking.
         assert!(m.separation([0.0, 0.0], right, 5.0, 3.0) < 1e-9);
         // No pixels around the region: no model.
