@@ -360,3 +360,79 @@ fn a_frame_beyond_max_side_is_processed_shrunk_and_answered_in_its_own_pixels() 
     assert!(!got.is_empty());
     assert_eq!(got, want);
 }
+
+/// The colour path end to end (`Pipeline::run_coloured`; the colour-weighted trace and the
+/// contour's colour rules are unit-tested in `grouping::trace`, `grouping::region` and
+/// `grouping::contour`): with a shadow beside the object the grouped contour stays on its
+/// outline and is no worse than without the colours.
+#[test]
+fn colours_hold_the_contour_to_the_edges_between_object_and_surround() {
+    // A bottle among clutter lines, and a colour image of the same scene: the bottle red,
+    // all else blue, so that the clutter's edges (in the gray image only) have the
+    // surround's colour on both sides.
+    let mut sc = scene("bottle", 400, 300, [200.0, 150.0], 200.0, |s| {
+        s.clutter_lines = 60;
+        s.distractor_lines = 4;
+    });
+    let mask = sc.mask();
+    // A shadow beside the bottle's body, in the gray image alone: a band from 5 to 10 px
+    // right of its right side, over the middle half of its height, darker than all else.
+    let rows = (truth_rows(&sc).0 + truth_rows(&sc).1) / 2;
+    let h4 = (truth_rows(&sc).1 - truth_rows(&sc).0) / 4;
+    for y in rows - h4..rows + h4 {
+        let right = (0..400)
+            .rev()
+            .find(|&x| mask.get_pixel(x, y)[0] > 0)
+            .expect("body");
+        for x in right + 5..right + 10 {
+            sc.image.put_pixel(x, y, image::Luma([0]));
+        }
+    }
+    let colour = image::RgbImage::from_fn(400, 300, |x, y| {
+        if mask.get_pixel(x, y)[0] > 0 {
+            image::Rgb([200, 40, 30])
+        } else {
+            image::Rgb([40, 70, 190])
+        }
+    });
+    let params = Params::default();
+    let m = model::build_builtin("bottle", &params.model).expect("model");
+    let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
+    let run = |c: Option<&image::RgbImage>| {
+        pipeline
+            .run_coloured(FrameInput::Image(&sc.image), c, &mut NoObserver)
+            .expect("run")
+            .detections
+    };
+    let truth = sc.truth.objects[0].bbox;
+    let (plain, coloured) = (run(None), run(Some(&colour)));
+    let pr = |d: &[Detection]| {
+        let best = d.first().expect("a detection");
+        assert!(
+            iou(&best.bbox, &truth) >= 0.5,
+            "{:?} vs {truth:?}",
+            best.bbox
+        );
+        boundary_pr(best, &sc.outlines[0], truth)
+    };
+    let ((p0, r0), (p1, r1)) = (pr(&plain), pr(&coloured));
+    // The colours reached the engine (the region contrast is theirs alone), and the trace and
+    // the contour rules that read them keep the contour at least as good as the edges alone.
+    assert_eq!(plain[0].evidence.region, 0.0);
+    assert!(
+        coloured[0].evidence.region > 0.5,
+        "{}",
+        coloured[0].evidence.region
+    );
+    assert!(p1 >= 0.9 && r1 >= 0.8, "coloured: {p1:.2} / {r1:.2}");
+    assert!(
+        p1 >= p0 && r1 >= r0 - 0.02,
+        "{p1:.3} / {r1:.3} against {p0:.3} / {r0:.3}"
+    );
+}
+
+/// The first and last rows of the scene's first object's box.
+fn truth_rows(sc: &Scene) -> (u32, u32) {
+    let b = sc.truth.objects[0].bbox;
+    (b[1].ceil() as u32, b[3].floor() as u32)
+}
