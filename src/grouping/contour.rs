@@ -258,7 +258,8 @@ pub fn detection(
     // Its segments are grouped along it as traced onto the edges.
     let tr = Trace::of(&p.detection);
     // On a colour frame each edge counts by how well it separates the colours of the bent
-    // outline's region from its surround's (`detection.trace_colour`).
+    // outline's region from its surround's (`detection.trace_colour`); the same model sorts
+    // the grouped pieces below (`detection.contour_colour_*`).
     let d = &p.detection;
     let by_colours =
         d.trace_colour > 0.0 || d.contour_colour_drop > 0.0 || d.contour_colour_join > 0.0;

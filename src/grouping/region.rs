@@ -138,10 +138,12 @@ fn bin(c: &image::Rgb<u8>) -> usize {
 }
 
 /// Which side of a boundary is the object's, by colour: the log-ratio of a region's colour
-/// histogram to its surround's (each bin smoothed by `1 / BINS` of a sample), for one
-/// placed outline. The trace ([`super::trace`]) weighs the edges it may follow by how well
-/// they separate the two: an edge beside the instance's boundary (a shadow, a neighbour's
-/// side) has the surround's colours on both sides of it.
+/// histogram to its surround's (each bin's share smoothed by `1 / BINS`), for one placed
+/// outline. The trace ([`super::trace`]) weighs the edges it may follow by how well they
+/// separate the two, and the grouped contour ([`super::contour`],
+/// `detection.contour_colour_*`) drops pieces that separate nothing and takes in farther
+/// ones that do: an edge beside the instance's boundary (a shadow, a neighbour's side) has
+/// the surround's colours on both sides of it, a label's edge the region's.
 pub struct ColourModel<'a> {
     colour: &'a RgbImage,
     log_ratio: Vec<f64>,
