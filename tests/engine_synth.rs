@@ -70,10 +70,20 @@ fn detect(shape: &str, sc: &Scene) -> Vec<Detection> {
 }
 
 fn detect_with(shape: &str, sc: &Scene, params: Params) -> Vec<Detection> {
+    detect_coloured(shape, sc, params, None)
+}
+
+/// The scene's gray image with a colour image of it (`Pipeline::run_coloured`).
+fn detect_coloured(
+    shape: &str,
+    sc: &Scene,
+    params: Params,
+    colour: Option<&image::RgbImage>,
+) -> Vec<Detection> {
     let m = model::build_builtin(shape, &params.model).expect("model");
     let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
     pipeline
-        .run(FrameInput::Image(&sc.image), &mut NoObserver)
+        .run_coloured(FrameInput::Image(&sc.image), colour, &mut NoObserver)
         .expect("run")
         .detections
 }
@@ -81,21 +91,28 @@ fn detect_with(shape: &str, sc: &Scene, params: Params) -> Vec<Detection> {
 /// Asserts the best detection is the object and its contour is grouped well.
 fn assert_grouped(shape: &str, sc: &Scene, what: &str) {
     let dets = detect(shape, sc);
-    let truth = sc.truth.objects[0].bbox;
     let best = dets
         .first()
         .unwrap_or_else(|| panic!("{what}: no detection"));
-    let o = iou(&best.bbox, &truth);
+    assert_contour(best, sc, 0.5, what);
+}
+
+/// Asserts `det` is the scene's first object (IoU at least `min_iou`) with its contour
+/// grouped well (boundary precision >= 0.9, recall >= 0.8); returns that precision and recall.
+fn assert_contour(det: &Detection, sc: &Scene, min_iou: f64, what: &str) -> (f64, f64) {
+    let truth = sc.truth.objects[0].bbox;
+    let o = iou(&det.bbox, &truth);
     assert!(
-        o >= 0.5,
+        o >= min_iou,
         "{what}: best box {:?} vs truth {truth:?}: IoU {o:.2}",
-        best.bbox
+        det.bbox
     );
-    let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
+    let (p, r) = boundary_pr(det, &sc.outlines[0], truth);
     assert!(
         p >= 0.9 && r >= 0.8,
         "{what}: boundary precision {p:.2}, recall {r:.2}"
     );
+    (p, r)
 }
 
 #[test]
@@ -328,18 +345,7 @@ fn a_frame_beyond_max_side_is_processed_shrunk_and_answered_in_its_own_pixels() 
         want.iter_mut().for_each(|d| back.detection(d));
         assert_eq!(got.detections, want, "edge map: {edge_map}");
         let best = got.detections.first().expect("a detection");
-        let truth = sc.truth.objects[0].bbox;
-        let o = iou(&best.bbox, &truth);
-        assert!(
-            o >= 0.7,
-            "edge map {edge_map}: box {:?} vs {truth:?}, IoU {o:.2}",
-            best.bbox
-        );
-        let (p, r) = boundary_pr(best, &sc.outlines[0], truth);
-        assert!(
-            p >= 0.9 && r >= 0.8,
-            "edge map {edge_map}: boundary precision {p:.2}, recall {r:.2}"
-        );
+        assert_contour(best, &sc, 0.7, &format!("edge map {edge_map}"));
     }
     // An image with its edge map: both shrunk, each its own way.
     let both = FrameInput::ImageAndEdges {
@@ -377,9 +383,10 @@ fn colours_hold_the_contour_to_the_edges_between_object_and_surround() {
     let mask = sc.mask();
     // A shadow beside the bottle's body, in the gray image alone: a band from 5 to 10 px
     // right of its right side, over the middle half of its height, darker than all else.
-    let rows = (truth_rows(&sc).0 + truth_rows(&sc).1) / 2;
-    let h4 = (truth_rows(&sc).1 - truth_rows(&sc).0) / 4;
-    for y in rows - h4..rows + h4 {
+    let b = sc.truth.objects[0].bbox;
+    let (top, bottom) = (b[1].ceil() as u32, b[3].floor() as u32);
+    let (middle, quarter) = ((top + bottom) / 2, (bottom - top) / 4);
+    for y in middle - quarter..middle + quarter {
         let right = (0..400)
             .rev()
             .find(|&x| mask.get_pixel(x, y)[0] > 0)
@@ -395,27 +402,17 @@ fn colours_hold_the_contour_to_the_edges_between_object_and_surround() {
             image::Rgb([40, 70, 190])
         }
     });
-    let params = Params::default();
-    let m = model::build_builtin("bottle", &params.model).expect("model");
-    let pipeline = Pipeline::new(params, vec![m]).expect("pipeline");
-    let run = |c: Option<&image::RgbImage>| {
-        pipeline
-            .run_coloured(FrameInput::Image(&sc.image), c, &mut NoObserver)
-            .expect("run")
-            .detections
-    };
-    let truth = sc.truth.objects[0].bbox;
+    let run = |c| detect_coloured("bottle", &sc, Params::default(), c);
     let (plain, coloured) = (run(None), run(Some(&colour)));
-    let pr = |d: &[Detection]| {
-        let best = d.first().expect("a detection");
-        assert!(
-            iou(&best.bbox, &truth) >= 0.5,
-            "{:?} vs {truth:?}",
-            best.bbox
+    let (p0, r0) = {
+        let (b, truth) = (
+            plain.first().expect("a detection"),
+            sc.truth.objects[0].bbox,
         );
-        boundary_pr(best, &sc.outlines[0], truth)
+        assert!(iou(&b.bbox, &truth) >= 0.5, "{:?} vs {truth:?}", b.bbox);
+        boundary_pr(b, &sc.outlines[0], truth)
     };
-    let ((p0, r0), (p1, r1)) = (pr(&plain), pr(&coloured));
+    let (p1, r1) = assert_contour(coloured.first().expect("a detection"), &sc, 0.5, "coloured");
     // The colours reached the engine (the region contrast is theirs alone), and the trace and
     // the contour rules that read them keep the contour at least as good as the edges alone.
     assert_eq!(plain[0].evidence.region, 0.0);
@@ -424,15 +421,8 @@ fn colours_hold_the_contour_to_the_edges_between_object_and_surround() {
         "{}",
         coloured[0].evidence.region
     );
-    assert!(p1 >= 0.9 && r1 >= 0.8, "coloured: {p1:.2} / {r1:.2}");
     assert!(
         p1 >= p0 && r1 >= r0 - 0.02,
         "{p1:.3} / {r1:.3} against {p0:.3} / {r0:.3}"
     );
-}
-
-/// The first and last rows of the scene's first object's box.
-fn truth_rows(sc: &Scene) -> (u32, u32) {
-    let b = sc.truth.objects[0].bbox;
-    (b[1].ceil() as u32, b[3].floor() as u32)
 }

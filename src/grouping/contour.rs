@@ -97,9 +97,10 @@ fn along_outline(
     Some((mid, piece))
 }
 
-/// Colours decide between grouped pieces `(outline index, segment, piece)`: the `near`
-/// candidates whose `separation` is at least `join` join `chosen` (none when `join` is 0),
-/// then every piece whose separation is below `drop` leaves it.
+/// Colours decide between grouped pieces `(outline index, segment, piece)`: every piece of
+/// `chosen` whose `separation` is below `drop` leaves it, then the `near` candidates whose
+/// separation is at least `join` (and `drop`) join it (none when `join` is 0). Each piece's
+/// separation is read once.
 fn by_colour(
     chosen: &mut Vec<(usize, usize, Segment)>,
     near: Vec<(usize, usize, Segment)>,
@@ -107,10 +108,11 @@ fn by_colour(
     drop: f64,
     join: f64,
 ) {
-    if join > 0.0 {
-        chosen.extend(near.into_iter().filter(|(_, _, p)| separation(p) >= join));
-    }
     chosen.retain(|(_, _, p)| separation(p) >= drop);
+    if join > 0.0 {
+        let least = join.max(drop);
+        chosen.extend(near.into_iter().filter(|(_, _, p)| separation(p) >= least));
+    }
 }
 
 /// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
@@ -268,16 +270,14 @@ pub fn detection(
         ColourModel::of(c, bent_pts, ring, d.region_cells)
     });
     let offset = (d.trace_colour_offset * tau).max(1.5);
-    let separating = |q: [f64; 2], n: [f64; 2]| {
-        let s = colours
-            .as_ref()
-            .map_or(1.0, |m| m.separation(q, n, offset, d.trace_colour_ratio));
-        1.0 - d.trace_colour + d.trace_colour * s
-    };
-    let weight: Option<&dyn Fn([f64; 2], [f64; 2]) -> f64> = colours
+    let separating = colours.as_ref().filter(|_| d.trace_colour > 0.0).map(|m| {
+        move |q: [f64; 2], n: [f64; 2]| {
+            1.0 - d.trace_colour + d.trace_colour * m.separation(q, n, offset, d.trace_colour_ratio)
+        }
+    });
+    let weight = separating
         .as_ref()
-        .filter(|_| d.trace_colour > 0.0)
-        .map(|_| &separating as &dyn Fn([f64; 2], [f64; 2]) -> f64);
+        .map(|f| f as &dyn Fn([f64; 2], [f64; 2]) -> f64);
     let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr, weight);
     let min_along = p.detection.contour_along;
     let (walk_tol, tol) = (

@@ -7,7 +7,7 @@
 //! maximum of those pixels instead, since averaging would fade its one-pixel edges below
 //! `edges.edge_map_threshold`.
 
-use image::{GrayImage, RgbImage};
+use image::GrayImage;
 
 use super::{Detection, FrameInput};
 
@@ -54,33 +54,24 @@ impl Shrunk {
     }
 }
 
-/// A photograph at `size`: each pixel the mean of those it covers (fast_image_resize's box
-/// convolution).
-pub fn photograph(image: &GrayImage, size: (u32, u32)) -> GrayImage {
-    let mut out = GrayImage::new(size.0, size.1);
-    boxed(image, &mut out);
-    out
-}
-
-/// A colour image at `size`, as [`photograph`].
-pub fn colour(image: &RgbImage, size: (u32, u32)) -> RgbImage {
-    let mut out = RgbImage::new(size.0, size.1);
-    boxed(image, &mut out);
-    out
-}
-
-/// `from` shrunk into `to` by a box filter.
-fn boxed<P>(from: &image::ImageBuffer<P, Vec<u8>>, to: &mut image::ImageBuffer<P, Vec<u8>>)
+/// A photograph, gray or colour, at `size`: each pixel the mean of those it covers
+/// (fast_image_resize's box convolution).
+pub fn photograph<P>(
+    image: &image::ImageBuffer<P, Vec<u8>>,
+    size: (u32, u32),
+) -> image::ImageBuffer<P, Vec<u8>>
 where
     P: image::Pixel<Subpixel = u8>,
     image::ImageBuffer<P, Vec<u8>>:
         fast_image_resize::IntoImageView + fast_image_resize::IntoImageViewMut,
 {
     use fast_image_resize::{FilterType, ResizeAlg, ResizeOptions, Resizer};
+    let mut out = image::ImageBuffer::new(size.0, size.1);
     let options = ResizeOptions::new().resize_alg(ResizeAlg::Convolution(FilterType::Box));
     Resizer::new()
-        .resize(from, to, &options)
+        .resize(image, &mut out, &options)
         .expect("a gray or RGB image shrinks into another of its pixel type");
+    out
 }
 
 /// An edge-strength map at `size`: each pixel the strongest of the pixels whose centres fall

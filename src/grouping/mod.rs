@@ -289,7 +289,7 @@ impl Pipeline {
         // Shrunk to `edges.max_side`: the observer sees the processed frame, the result is
         // in the frame's own pixels.
         let small = downscale::Shrunk::of(input, size);
-        let colour = colour.map(|c| downscale::colour(c, size));
+        let colour = colour.map(|c| downscale::photograph(c, size));
         let mut result = self.run_at_size(small.input(), colour.as_ref(), observer, start)?;
         let back = downscale::Back::new(size, (width, height));
         result.detections.iter_mut().for_each(|d| back.detection(d));
