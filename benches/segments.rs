@@ -81,6 +81,14 @@ fn bench_front_end(c: &mut Criterion) {
     g.bench_function("canny", |b| {
         b.iter(|| edges::from_image(black_box(&img), &p.edges))
     });
+    // The photographs' preset (`config/photos.yaml`): a 9x9 median filter first.
+    let median = contour_grouping::params::EdgeParams {
+        median_radius: 4,
+        ..p.edges.clone()
+    };
+    g.bench_function("canny_median4", |b| {
+        b.iter(|| edges::from_image(black_box(&img), &median))
+    });
     g.bench_function("segments_of_canny", |b| {
         b.iter(|| segments::fit(black_box(&canny), &p.segments))
     });

@@ -1,22 +1,25 @@
 # A preset for Canny on photographs of cluttered scenes (`--edges canny`, the node and
-# `replay` on camera images): config/default.yaml with more smoothing before Canny, so that
-# fine texture (foliage, a giraffe's spots, a mug's print) leaves fewer edges and segments.
-# Every key not given here keeps its default. Use it with `detect --config config/photos.yaml`,
-# `eval --edges canny --config ...`, `replay --config ...`, or on the node with the same
-# keys (`-p edges.blur_sigma:=3.2`).
+# `replay` on camera images): config/default.yaml with a median filter before Canny's
+# smoothing, so that texture finer than its 9x9 window (grass and foliage, a giraffe's coat,
+# a mug's print, wood grain) leaves no edges and no segments, while the steps between larger
+# regions (an object and its ground) stay where they are. Every key not given here keeps
+# its default. Use it with `detect --config config/photos.yaml`, `eval --edges canny
+# --config ...`, `replay --config ...`, or on the node with the same key
+# (`-p edges.median_radius:=4`).
 #
 # Measured on the ETHZ development split with Canny on the photographs (eval --edges canny,
-# seed 1, 2026-12-21, both runs side by side, one core each):
-#   defaults (blur 1.4): mean DR@0.4 FPPI 0.730, AP 0.611, boundary P / R 0.775 / 0.716,
-#                        median 322 ms per image-model pair on that (slow) VM
-#   this preset:         mean DR@0.4 FPPI 0.762, AP 0.658, boundary P / R 0.769 / 0.664,
-#                        median 142 ms per pair (seeds 2 and 3, earlier: 0.764, 0.767)
-#   with the region contrast of the detections (detection.region_power, which eval uses
-#   with the photographs' colours; later the same night, side by side again):
-#     defaults 0.742, AP 0.653, 266 ms a pair; this preset 0.773, AP 0.695, 123 ms
-# It is not the default because the synthetic scenes' small or faint objects lose edges to
-# it: with blur 3.2 as the default, two tests of tests/engine_synth.rs fail (the bottle at
-# half scale, and the bottles with 30% of the outline faded; checked 2026-12-21). ETHZ's own
-# protocol (the given Berkeley edge maps) does not run Canny at all.
+# --jobs 2, 2026-12-24, evening; the detections weighed by the photographs' colours):
+#   defaults:     mean DR@0.4 FPPI 0.744 / 0.744 / 0.744 on seeds 1 / 2 / 3, AP 0.651,
+#                 boundary P / R 0.811 / 0.731
+#   this preset:  mean DR@0.4 FPPI 0.808 / 0.804 / 0.804, AP 0.716, boundary P / R
+#                 0.802 / 0.697; at about two thirds of the time a pair (fewer segments)
+#   radius 2, 3, 5, 6 rather than 4: 0.743, 0.770, 0.785, 0.738; radius 4 with the blur at
+#   2.0 or 3.2 rather than 1.4: 0.762 and 0.710. The preset before, the blur alone at 3.2
+#   (edges.blur_sigma), gave 0.784, AP 0.697, boundary P / R 0.787 / 0.675.
+# It is not the default because one of the synthetic scenes' tests fails with it
+# (tests/engine_synth.rs, the bottles with 30% of their outline faded: 7 of 10 scenes
+# grouped, 8 needed), and because the filter costs about 11 ms a 640x480 frame
+# (`cargo bench --bench segments -- canny`: 15.8 against 4.8 ms for Canny alone). ETHZ's
+# own protocol (the given Berkeley edge maps) does not run Canny at all.
 edges:
-  blur_sigma: 3.2           # the default 1.4; 2.8 gave 0.747 and 4.0 0.695 on the same split
+  median_radius: 4          # the default 0 (none)

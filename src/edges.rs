@@ -108,8 +108,10 @@ fn check_size(img: &GrayImage, what: &str) -> Result<()> {
 
 /// Sect. 1: Canny edges of a gray image.
 ///
-/// Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel gradients, non-maximum
-/// suppression along the quantised gradient direction, hysteresis with 8-connectivity.
+/// A median filter first (`median_radius`, imageproc's), which leaves out texture finer
+/// than its window; then Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel
+/// gradients, non-maximum suppression along the quantised gradient direction, hysteresis
+/// with 8-connectivity.
 /// Thresholds are `canny_low`/`canny_high` when given, else derived from the image: the high
 /// threshold is the `canny_high_quantile` of the gradient magnitudes of the pixels that survive
 /// non-maximum suppression (never below `canny_min_high`), the low one `canny_low_ratio` of it.
@@ -119,6 +121,13 @@ fn check_size(img: &GrayImage, what: &str) -> Result<()> {
 pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
     check_size(img, "input")?;
     let (w, h) = (img.width() as usize, img.height() as usize);
+    let median;
+    let img = if p.median_radius > 0 {
+        median = imageproc::filter::median_filter(img, p.median_radius, p.median_radius);
+        &median
+    } else {
+        img
+    };
     let blurred;
     let src = if p.blur_sigma > 0.0 {
         blurred = gaussian_blur(img, p.blur_sigma);
@@ -573,7 +582,12 @@ mod tests {
     #[test]
     fn canny_finds_the_square_outline_once() {
         let img = square(60, 50, 15, 10, 45, 40);
-        let e = from_image(&img, &EdgeParams::default()).unwrap();
+        // Canny itself: the median filter rounds the square's corners (tested below).
+        let p = EdgeParams {
+            median_radius: 0,
+            ..EdgeParams::default()
+        };
+        let e = from_image(&img, &p).unwrap();
         // Every edge pixel lies within one pixel of the square's border.
         for (x, y, v) in e.binary.enumerate_pixels() {
             if v.0[0] == 0 {
@@ -597,6 +611,58 @@ mod tests {
         }
         let s = e.strength_at(15, 25).max(e.strength_at(14, 25));
         assert!(s > 0.1 && s <= 1.0, "strength {s}");
+    }
+
+    #[test]
+    fn the_median_filter_leaves_out_fine_texture_and_keeps_the_region_steps() {
+        // A bright square on a dark ground, both crossed by a fine texture: lines 2 px wide
+        // every 7 px, 60 gray levels brighter (grass, a print's strokes, wood grain).
+        let img = GrayImage::from_fn(80, 70, |x, y| {
+            let inside = (20..60).contains(&x) && (15..55).contains(&y);
+            let stripe = if x % 7 < 2 { 60 } else { 0 };
+            Luma([if inside { 180 } else { 40 } + stripe])
+        });
+        let with = |r: u32| {
+            let p = EdgeParams {
+                median_radius: r,
+                ..EdgeParams::default()
+            };
+            from_image(&img, &p).unwrap()
+        };
+        // The square's border, its corners rounded by up to the window's reach.
+        let on_border = |x: u32, y: u32| {
+            let (xf, yf) = (x as f64, y as f64);
+            let near = |v: f64, a: f64, b: f64| v >= a - 2.0 && v <= b + 2.0;
+            let d = [
+                (xf - 19.5).abs(),
+                (xf - 59.5).abs(),
+                (yf - 14.5).abs(),
+                (yf - 54.5).abs(),
+            ];
+            (d[0] <= 3.0 || d[1] <= 3.0) && near(yf, 14.5, 54.5)
+                || (d[2] <= 3.0 || d[3] <= 3.0) && near(xf, 19.5, 59.5)
+        };
+        let stray = |e: &EdgeMap| {
+            e.binary
+                .enumerate_pixels()
+                .filter(|(x, y, v)| v.0[0] > 0 && !on_border(*x, *y))
+                .count()
+        };
+        // Without the filter the stripes leave edges everywhere; with a 9x9 window none.
+        let (plain, filtered) = (with(0), with(4));
+        assert!(stray(&plain) > 200, "{} stray pixels", stray(&plain));
+        assert_eq!(stray(&filtered), 0);
+        // The square's sides are still found, away from its corners.
+        for y in 22..48 {
+            assert!(
+                (17..23).any(|x| filtered.is_edge(x, y)),
+                "left side, row {y}"
+            );
+            assert!(
+                (57..63).any(|x| filtered.is_edge(x, y)),
+                "right side, row {y}"
+            );
+        }
     }
 
     #[test]

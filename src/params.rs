@@ -42,6 +42,11 @@ impl Default for Params {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EdgeParams {
+    /// Median filter before Canny's smoothing: the radius `r` of its `(2r + 1)²` window, in
+    /// pixels (0 = none). It takes out texture finer than the window (foliage, a giraffe's
+    /// coat, a mug's print) and keeps the steps between larger regions where they are
+    /// (4 in `config/photos.yaml`, for Canny on cluttered photographs).
+    pub median_radius: u32,
     /// Gaussian smoothing before Canny, in pixels (0 = none).
     pub blur_sigma: f32,
     /// Canny low threshold on gradient magnitude; `null` = derived from the image.
@@ -70,6 +75,7 @@ pub struct EdgeParams {
 impl Default for EdgeParams {
     fn default() -> Self {
         EdgeParams {
+            median_radius: 0,
             blur_sigma: 1.4,
             canny_low: None,
             canny_high: None,
@@ -709,6 +715,7 @@ impl Params {
     pub fn validate(&self) -> Result<()> {
         let mut c = Checker { errors: Vec::new() };
         let e = &self.edges;
+        c.within("edges.median_radius", e.median_radius as f64, 0.0, 64.0);
         c.non_negative("edges.blur_sigma", e.blur_sigma as f64);
         if let Some(v) = e.canny_low {
             c.non_negative("edges.canny_low", v as f64);
@@ -979,10 +986,10 @@ mod tests {
     }
 
     #[test]
-    fn shipped_photos_preset_changes_only_the_smoothing_before_canny() {
+    fn shipped_photos_preset_changes_only_the_filtering_before_canny() {
         let photos = Params::from_yaml(include_str!("../config/photos.yaml")).unwrap();
         let mut expected = Params::default();
-        expected.edges.blur_sigma = 3.2;
+        expected.edges.median_radius = 4;
         assert_eq!(photos, expected);
     }
 
