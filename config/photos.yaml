@@ -1,7 +1,7 @@
 # A preset for Canny on photographs of cluttered scenes (`--edges canny`, the node and
 # `replay` on camera images): config/default.yaml with a median filter before Canny's
-# smoothing, so that texture finer than its 9x9 window (grass and foliage, a giraffe's coat,
-# a mug's print, wood grain) leaves no edges and no segments, while the steps between larger
+# smoothing, so that texture finer than its 9x9 window (grass and foliage, a mug's print,
+# wood grain) leaves no edges and no segments, while the steps between larger
 # regions (an object and its ground) stay where they are. Every key not given here keeps
 # its default. Use it with `detect --config config/photos.yaml`, `eval --edges canny
 # --config ...`, `replay --config ...`, or on the node with the same key

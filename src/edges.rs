@@ -582,7 +582,7 @@ mod tests {
     #[test]
     fn canny_finds_the_square_outline_once() {
         let img = square(60, 50, 15, 10, 45, 40);
-        // Canny itself: the median filter rounds the square's corners (tested below).
+        // Canny itself, without the median filter (which rounds the square's corners).
         let p = EdgeParams {
             median_radius: 0,
             ..EdgeParams::default()

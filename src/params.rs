@@ -43,8 +43,8 @@ impl Default for Params {
 #[serde(default, deny_unknown_fields)]
 pub struct EdgeParams {
     /// Median filter before Canny's smoothing: the radius `r` of its `(2r + 1)²` window, in
-    /// pixels (0 = none). It takes out texture finer than the window (foliage, a giraffe's
-    /// coat, a mug's print) and keeps the steps between larger regions where they are
+    /// pixels (0 = none). It takes out texture finer than the window (foliage, a mug's print,
+    /// wood grain) and keeps the steps between larger regions where they are
     /// (4 in `config/photos.yaml`, for Canny on cluttered photographs).
     pub median_radius: u32,
     /// Gaussian smoothing before Canny, in pixels (0 = none).
