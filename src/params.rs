@@ -990,6 +990,7 @@ mod tests {
         let photos = Params::from_yaml(include_str!("../config/photos.yaml")).unwrap();
         let mut expected = Params::default();
         expected.edges.median_radius = 4;
+        expected.edges.canny_high_quantile = 0.7;
         assert_eq!(photos, expected);
     }
 
