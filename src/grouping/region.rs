@@ -187,21 +187,15 @@ impl<'a> ColourModel<'a> {
     /// The mean [`ColourModel::separation`] along segment `s`, read every 2 px or so (at
     /// least at its two ends).
     pub fn mean_separation(&self, s: &Segment, d: f64, full: f64) -> f64 {
-        let l = (s.b[0] - s.a[0]).hypot(s.b[1] - s.a[1]);
+        let l = s.length();
         if l <= 0.0 {
             return 0.0;
         }
-        let n = [-(s.b[1] - s.a[1]) / l, (s.b[0] - s.a[0]) / l];
+        let t = s.direction();
+        let n = [-t[1], t[0]];
         let k = ((l / 2.0).ceil() as usize).max(2);
-        let at = |i: usize| {
-            let t = i as f64 / (k - 1) as f64;
-            [
-                s.a[0] + t * (s.b[0] - s.a[0]),
-                s.a[1] + t * (s.b[1] - s.a[1]),
-            ]
-        };
         (0..k)
-            .map(|i| self.separation(at(i), n, d, full))
+            .map(|i| self.separation(s.at(i as f64 / (k - 1) as f64), n, d, full))
             .sum::<f64>()
             / k as f64
     }

@@ -220,14 +220,20 @@ mod tests {
         assert_eq!(still, pts);
     }
 
+    /// `n` points of a downward vertical stroke at `x` (from y = 40, 2 px apart), with
+    /// their tangents.
+    fn stroke(x: f64, n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let pts = (0..n).map(|i| [x, 40.0 + 2.0 * i as f64]).collect();
+        (pts, vec![[0.0, 1.0]; n])
+    }
+
     #[test]
     fn a_weight_moves_the_trace_onto_the_edge_it_favours() {
         // A vertical stroke with two parallel edges, 4 px left and 6 px right of it: by
         // the edges alone the nearer wins (the prior charges every offset step); weighed
         // by a stand-in for the colours, 1 right of x = 150 and 0.1 left of it, the other.
         let tau = 4.0;
-        let pts: Vec<[f64; 2]> = (0..40).map(|i| [150.0, 40.0 + 2.0 * i as f64]).collect();
-        let tans = vec![[0.0, 1.0]; pts.len()];
+        let (pts, tans) = stroke(150.0, 40);
         let segs = [
             Segment::new([146.0, 30.0], [146.0, 130.0]),
             Segment::new([156.0, 30.0], [156.0, 130.0]),
@@ -263,9 +269,10 @@ mod tests {
         // Two vertical strokes far apart; the edge of the second lies 2 tolerances to its
         // right: the first does not follow, though linked it would have to climb.
         let tau = 4.0;
-        let mut pts: Vec<[f64; 2]> = (0..30).map(|i| [50.0, 40.0 + 2.0 * i as f64]).collect();
-        pts.extend((0..30).map(|i| [150.0, 40.0 + 2.0 * i as f64]));
-        let tans = vec![[0.0, 1.0]; pts.len()];
+        let (mut pts, mut tans) = stroke(50.0, 30);
+        let (second, down) = stroke(150.0, 30);
+        pts.extend(second);
+        tans.extend(down);
         let segs = [
             Segment::new([50.0, 30.0], [50.0, 110.0]),
             Segment::new([142.0, 30.0], [142.0, 110.0]),
