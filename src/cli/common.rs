@@ -35,3 +35,15 @@ impl ConfigArgs {
         Ok(Params::from_yaml_with_overrides(&text, &overrides)?)
     }
 }
+
+/// The comma-separated numbers of an option's value (`--velocity 2,0`); `what` names the
+/// option in the error.
+pub fn numbers(text: &str, what: &str) -> anyhow::Result<Vec<f64>> {
+    text.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .with_context(|| format!("{what}: `{v}` is not a number"))
+        })
+        .collect()
+}

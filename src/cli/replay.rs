@@ -15,7 +15,7 @@ use contour_grouping::replay::{
 use contour_grouping::synth::{Placement, SceneSpec};
 use contour_grouping::{Params, Pipeline, ShapeModel};
 
-use super::common::ConfigArgs;
+use super::common::{ConfigArgs, numbers};
 use super::rerun::RerunArgs;
 
 /// Arguments of `replay`.
@@ -139,16 +139,6 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             print_summary(&summary)
         }
     }
-}
-
-fn numbers(text: &str, what: &str) -> anyhow::Result<Vec<f64>> {
-    text.split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .with_context(|| format!("{what}: `{v}` is not a number"))
-        })
-        .collect()
 }
 
 fn make(args: MakeBagArgs) -> anyhow::Result<()> {

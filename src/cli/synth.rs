@@ -2,9 +2,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use contour_grouping::synth::{self, Placement, SceneSpec};
 use rand::SeedableRng;
+
+use super::common::numbers;
 
 /// Arguments of `synth`.
 #[derive(Debug, clap::Args)]
@@ -49,16 +51,6 @@ pub struct SynthArgs {
     /// Motion per frame `DX,DY` (pixels) for sequences.
     #[arg(long, default_value = "2,0", value_name = "DX,DY")]
     velocity: String,
-}
-
-fn numbers(text: &str, what: &str) -> anyhow::Result<Vec<f64>> {
-    text.split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .with_context(|| format!("{what}: `{v}` is not a number"))
-        })
-        .collect()
 }
 
 fn placement(

@@ -199,12 +199,14 @@ fn qos(reliable: bool, depth: usize) -> QosProfile {
     }
 }
 
-fn publisher<M: RosMessage>(
+/// The topic `name` (resolved against the node's namespace) of message type `M`, with its
+/// full name.
+fn topic<M: RosMessage>(
     node: &mut Node,
     resolver: &NameResolver,
     name: &str,
     qos: &QosProfile,
-) -> Result<Publisher<M>> {
+) -> Result<(String, ros2_client::dds::rustdds::Topic)> {
     let full = resolver.resolve(name)?;
     let topic = node
         .create_topic(
@@ -213,6 +215,16 @@ fn publisher<M: RosMessage>(
             qos,
         )
         .map_err(|e| ros_err(&full, e))?;
+    Ok((full, topic))
+}
+
+fn publisher<M: RosMessage>(
+    node: &mut Node,
+    resolver: &NameResolver,
+    name: &str,
+    qos: &QosProfile,
+) -> Result<Publisher<M>> {
+    let (full, topic) = topic::<M>(node, resolver, name, qos)?;
     tracing::info!("publishing {} on {full}", M::type_name());
     node.create_publisher(&topic, None)
         .map_err(|e| ros_err(&full, e))
@@ -224,14 +236,7 @@ fn subscription<M: RosMessage + 'static>(
     name: &str,
     qos: &QosProfile,
 ) -> Result<(String, Subscription<M>)> {
-    let full = resolver.resolve(name)?;
-    let topic = node
-        .create_topic(
-            &Name::parse(&full).map_err(|e| ros_err(&full, e))?,
-            MessageTypeName::new(M::PACKAGE, M::NAME),
-            qos,
-        )
-        .map_err(|e| ros_err(&full, e))?;
+    let (full, topic) = topic::<M>(node, resolver, name, qos)?;
     tracing::info!("subscribing to {} on {full}", M::type_name());
     let sub = node
         .create_subscription(&topic, None)
