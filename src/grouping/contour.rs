@@ -243,7 +243,10 @@ fn nearest(pts: &[[f64; 2]], q: [f64; 2]) -> usize {
         .unwrap_or(0)
 }
 
-/// Builds the detection of one hypothesis, along its outline as its elastic fit bends it.
+/// Builds the detection of one hypothesis, along its outline as its elastic fit bends it:
+/// the outline traced onto the edges (`traced`), the walk's and the image's segments
+/// grouped along it (`Band::group`), those along the shape's holes (`Band::holes`) and
+/// beyond the drawing's free line ends (`beyond_open_ends`), and the box they make.
 pub fn detection(
     fd: &FrameData<'_>,
     model: &ShapeModel,
@@ -253,38 +256,19 @@ pub fn detection(
     score: f64,
     p: &Params,
 ) -> Detection {
-    // The outline as the elastic fit bends it: each arc where the edges back it best.
-    let (rigid, bent_pts, tans, ob, tau) =
-        (&bent.rigid, &bent.pts, &bent.tans, bent.bbox, bent.tau);
-    let sin_tol = p.detection.orientation_tolerance_deg.to_radians().sin();
-    // Its segments are grouped along it as traced onto the edges.
-    let tr = Trace::of(&p.detection);
-    // On a colour frame each edge counts by how well it separates the colours of the bent
-    // outline's region from its surround's (`detection.trace_colour`); the same model sorts
-    // the grouped pieces below (`detection.contour_colour_*`).
     let d = &p.detection;
-    let by_colours =
-        d.trace_colour > 0.0 || d.contour_colour_drop > 0.0 || d.contour_colour_join > 0.0;
-    let colours = fd.colour.filter(|_| by_colours).and_then(|c| {
-        let ring = d.region_ring * (ob[2] - ob[0]).hypot(ob[3] - ob[1]);
-        ColourModel::of(c, bent_pts, ring, d.region_cells)
-    });
-    let offset = (d.trace_colour_offset * tau).max(1.5);
-    let separating = colours.as_ref().filter(|_| d.trace_colour > 0.0).map(|m| {
-        move |q: [f64; 2], n: [f64; 2]| {
-            1.0 - d.trace_colour + d.trace_colour * m.separation(q, n, offset, d.trace_colour_ratio)
-        }
-    });
-    let weight = separating
-        .as_ref()
-        .map(|f| f as &dyn Fn([f64; 2], [f64; 2]) -> f64);
-    let pts = &trace(fd.grid, bent_pts, tans, tau, sin_tol, &tr, weight);
-    let min_along = p.detection.contour_along;
-    let (walk_tol, tol) = (
-        p.detection.contour_walk_tolerance * tau,
-        p.detection.contour_tolerance * tau,
-    );
-    // Walk segments, in walk order.
+    let (colours, pts) = traced(fd, bent, p);
+    let band = Band {
+        fd,
+        pts: &pts,
+        tans: &bent.tans,
+        tau: bent.tau,
+        sin_tol: d.orientation_tolerance_deg.to_radians().sin(),
+        walk_tol: d.contour_walk_tolerance * bent.tau,
+        tol: d.contour_tolerance * bent.tau,
+        min_along: d.contour_along,
+    };
+    // Walk segments, in walk order, and the walk's poses.
     let mut walked: Vec<usize> = Vec::new();
     let mut skeleton = Vec::new();
     for (_, w) in walks {
@@ -299,68 +283,240 @@ pub fn detection(
             }
         }
     }
-    // (outline index, segment, its piece along the outline)
-    let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
-    for &s in &walked {
-        if let Some((i, piece)) =
-            along_outline(&fd.segments[s], pts, tans, walk_tol, sin_tol, min_along)
-        {
-            chosen.push((i, s, piece));
-        }
-    }
-    let more = along_curve(fd, pts, tans, tol, sin_tol, min_along, &chosen);
-    chosen.extend(more);
-    // On a colour frame the colours also decide which pieces belong
-    // (`detection.contour_colour_*`).
-    if let Some(m) = colours.as_ref() {
-        let near = if d.contour_colour_join > 0.0 {
-            let reach = d.contour_colour_tolerance * tau;
-            along_curve(fd, pts, tans, reach, sin_tol, min_along, &chosen)
-        } else {
-            Vec::new()
-        };
-        by_colour(
-            &mut chosen,
-            near,
-            |s| m.mean_separation(s, offset, d.trace_colour_ratio),
-            d.contour_colour_drop,
-            d.contour_colour_join,
-        );
-    }
-    exclusive(
-        &mut chosen,
-        pts,
-        walk_tol.max(tol),
-        p.detection.contour_exclusive,
-    );
-    chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
-    // The borders of the shape's holes (a mug handle's inner side), each point moved with
-    // the arc of the outline point nearest to it: their segments follow the outer contour's.
+    let mut chosen = band.group(&walked, colours.as_ref(), p);
+    // The hole borders and the free line ends move with the arc of the outline point
+    // nearest to them.
     let shifted = |q: [f64; 2]| {
-        let i = nearest(rigid, q);
+        let i = nearest(&bent.rigid, q);
         [
-            q[0] + bent_pts[i][0] - rigid[i][0],
-            q[1] + bent_pts[i][1] - rigid[i][1],
+            q[0] + bent.pts[i][0] - bent.rigid[i][0],
+            q[1] + bent.pts[i][1] - bent.rigid[i][1],
         ]
     };
-    let step = model.height / rigid.len().max(1) as f64;
-    for hole in &model.holes {
-        let length: f64 = (0..hole.len())
-            .map(|i| {
-                let (a, b) = (hole[i], hole[(i + 1) % hole.len()]);
-                (b[0] - a[0]).hypot(b[1] - a[1])
-            })
-            .sum();
-        let n = (length / step).ceil() as usize;
-        let (hp, ht) =
-            Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
-        let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
-        let mut inner = along_curve(fd, &hp, &ht, tol, sin_tol, min_along, &chosen);
-        inner.sort_unstable_by_key(|&(i, s, _)| (i, s));
-        chosen.extend(inner);
-    }
+    band.holes(model, verdict, bent.rigid.len(), &shifted, &mut chosen);
     let mut segments: Vec<Segment> = chosen.iter().map(|&(_, _, piece)| piece).collect();
-    // Where the drawing cut the object off, its contour goes on along the image's segments.
+    let beyond = beyond_open_ends(fd, model, verdict, &band, &shifted, &chosen, p);
+    segments.extend(beyond.iter().map(|&s| fd.segments[s]));
+    let bbox = detection_box(fd, d.bbox, bent.bbox, &segments, &beyond);
+    Detection {
+        model: model.name.clone(),
+        score,
+        bbox,
+        segments,
+        skeleton,
+        evidence: Default::default(),
+    }
+}
+
+/// A detection's box (`detection.bbox`): the bent outline's box `ob`, the grouped
+/// `segments` (which hold the ones followed `beyond` the free line ends too), or both,
+/// clipped to the image (the object's part outside is not seen).
+fn detection_box(
+    fd: &FrameData<'_>,
+    from: BoxFrom,
+    ob: [f64; 4],
+    segments: &[Segment],
+    beyond: &[usize],
+) -> [f64; 4] {
+    let grouped = segments.iter().flat_map(|s| [s.a, s.b]);
+    let outline = [[ob[0], ob[1]], [ob[2], ob[3]]].into_iter();
+    let ends: Vec<[f64; 2]> = match from {
+        BoxFrom::Contour if !segments.is_empty() => grouped.collect(),
+        BoxFrom::OutlineAndContour => outline.chain(grouped).collect(),
+        // (A contour of no segments has the outline's box.)
+        BoxFrom::Outline | BoxFrom::Contour => outline
+            .chain(
+                beyond
+                    .iter()
+                    .flat_map(|&s| [fd.segments[s].a, fd.segments[s].b]),
+            )
+            .collect(),
+    };
+    let bbox = bbox_of(&ends);
+    let (w, h) = (fd.width as f64, fd.height as f64);
+    [
+        bbox[0].clamp(0.0, w),
+        bbox[1].clamp(0.0, h),
+        bbox[2].clamp(0.0, w),
+        bbox[3].clamp(0.0, h),
+    ]
+}
+
+/// The bent outline traced onto the edges ([`super::trace`]), with the colour model of its
+/// region against its surround on a colour frame when the trace or the contour's colour
+/// rules use it: there the trace weighs each edge by how well it separates those colours
+/// (`detection.trace_colour`).
+fn traced<'a>(
+    fd: &FrameData<'a>,
+    bent: &Bent,
+    p: &Params,
+) -> (Option<ColourModel<'a>>, Vec<[f64; 2]>) {
+    let d = &p.detection;
+    let ob = bent.bbox;
+    let sin_tol = d.orientation_tolerance_deg.to_radians().sin();
+    let by_colours =
+        d.trace_colour > 0.0 || d.contour_colour_drop > 0.0 || d.contour_colour_join > 0.0;
+    let colours = fd.colour.filter(|_| by_colours).and_then(|c| {
+        let ring = d.region_ring * (ob[2] - ob[0]).hypot(ob[3] - ob[1]);
+        ColourModel::of(c, &bent.pts, ring, d.region_cells)
+    });
+    let offset = colour_offset(d, bent.tau);
+    let separating = colours.as_ref().filter(|_| d.trace_colour > 0.0).map(|m| {
+        move |q: [f64; 2], n: [f64; 2]| {
+            1.0 - d.trace_colour + d.trace_colour * m.separation(q, n, offset, d.trace_colour_ratio)
+        }
+    });
+    let weight = separating
+        .as_ref()
+        .map(|f| f as &dyn Fn([f64; 2], [f64; 2]) -> f64);
+    let pts = trace(
+        fd.grid,
+        &bent.pts,
+        &bent.tans,
+        bent.tau,
+        sin_tol,
+        &Trace::of(d),
+        weight,
+    );
+    (colours, pts)
+}
+
+/// How far to either side of an edge its colours are read (`detection.trace_colour_offset`
+/// tolerances, at least 1.5 px).
+fn colour_offset(d: &crate::params::DetectionParams, tau: f64) -> f64 {
+    (d.trace_colour_offset * tau).max(1.5)
+}
+
+/// The traced outline and the distances within which segments are grouped along it.
+struct Band<'a> {
+    fd: &'a FrameData<'a>,
+    pts: &'a [[f64; 2]],
+    tans: &'a [[f64; 2]],
+    /// The verification tolerance at the placement's size.
+    tau: f64,
+    sin_tol: f64,
+    /// The walk's segments lie along within this (`detection.contour_walk_tolerance`).
+    walk_tol: f64,
+    /// The image's other segments within this (`detection.contour_tolerance`).
+    tol: f64,
+    min_along: f64,
+}
+
+impl Band<'_> {
+    /// The pieces `(outline index, segment, piece along)` grouped along the traced outline,
+    /// in outline order: the `walked` segments that lie along it, the image's other segments
+    /// that lie closer, sorted by colour on a colour frame (`detection.contour_colour_*`),
+    /// then one edge per stretch ([`exclusive`]).
+    fn group(
+        &self,
+        walked: &[usize],
+        colours: Option<&ColourModel<'_>>,
+        p: &Params,
+    ) -> Vec<(usize, usize, Segment)> {
+        let d = &p.detection;
+        let tau = self.tau;
+        let (fd, pts, tans) = (self.fd, self.pts, self.tans);
+        let mut chosen: Vec<(usize, usize, Segment)> = Vec::new();
+        for &s in walked {
+            if let Some((i, piece)) = along_outline(
+                &fd.segments[s],
+                pts,
+                tans,
+                self.walk_tol,
+                self.sin_tol,
+                self.min_along,
+            ) {
+                chosen.push((i, s, piece));
+            }
+        }
+        let more = along_curve(
+            fd,
+            pts,
+            tans,
+            self.tol,
+            self.sin_tol,
+            self.min_along,
+            &chosen,
+        );
+        chosen.extend(more);
+        if let Some(m) = colours {
+            let near = if d.contour_colour_join > 0.0 {
+                let reach = d.contour_colour_tolerance * tau;
+                along_curve(fd, pts, tans, reach, self.sin_tol, self.min_along, &chosen)
+            } else {
+                Vec::new()
+            };
+            let offset = colour_offset(d, tau);
+            by_colour(
+                &mut chosen,
+                near,
+                |s| m.mean_separation(s, offset, d.trace_colour_ratio),
+                d.contour_colour_drop,
+                d.contour_colour_join,
+            );
+        }
+        exclusive(
+            &mut chosen,
+            pts,
+            self.walk_tol.max(self.tol),
+            d.contour_exclusive,
+        );
+        chosen.sort_unstable_by_key(|&(i, s, _)| (i, s));
+        chosen
+    }
+
+    /// Appends the segments along the borders of the shape's holes (a mug handle's inner
+    /// side), each hole sampled at the outline's spacing (`outline_len` points over the
+    /// model's height) and each point `shifted` with the bent outline: their segments follow
+    /// the outer contour's.
+    fn holes(
+        &self,
+        model: &ShapeModel,
+        verdict: &Verdict,
+        outline_len: usize,
+        shifted: &dyn Fn([f64; 2]) -> [f64; 2],
+        chosen: &mut Vec<(usize, usize, Segment)>,
+    ) {
+        let step = model.height / outline_len.max(1) as f64;
+        for hole in &model.holes {
+            let length: f64 = (0..hole.len())
+                .map(|i| {
+                    let (a, b) = (hole[i], hole[(i + 1) % hole.len()]);
+                    (b[0] - a[0]).hypot(b[1] - a[1])
+                })
+                .sum();
+            let n = (length / step).ceil() as usize;
+            let (hp, ht) =
+                Outline::along(std::slice::from_ref(hole), true, n).place(&verdict.placement);
+            let hp: Vec<[f64; 2]> = hp.into_iter().map(shifted).collect();
+            let mut inner = along_curve(
+                self.fd,
+                &hp,
+                &ht,
+                self.tol,
+                self.sin_tol,
+                self.min_along,
+                chosen,
+            );
+            inner.sort_unstable_by_key(|&(i, s, _)| (i, s));
+            chosen.extend(inner);
+        }
+    }
+}
+
+/// Where the drawing cut the object off (its free line ends, each `shifted` with the bent
+/// outline), the contour goes on along the image's segments ([`follow`]) for up to
+/// `detection.open_end_reach` of the placed height: the segments, in order, none of
+/// `chosen` again.
+fn beyond_open_ends(
+    fd: &FrameData<'_>,
+    model: &ShapeModel,
+    verdict: &Verdict,
+    band: &Band<'_>,
+    shifted: &dyn Fn([f64; 2]) -> [f64; 2],
+    chosen: &[(usize, usize, Segment)],
+    p: &Params,
+) -> Vec<usize> {
     let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
     let mut beyond: Vec<usize> = Vec::new();
     for [at, dir] in &model.open_ends {
@@ -378,45 +534,13 @@ pub fn detection(
             fd.segments,
             q,
             [v[0] / l, v[1] / l],
-            tau,
-            sin_tol,
+            band.tau,
+            band.sin_tol,
             reach,
             &used,
         ));
     }
-    segments.extend(beyond.iter().map(|&s| fd.segments[s]));
-    // `segments` holds the ones followed beyond the free line ends too.
-    let grouped = segments.iter().flat_map(|s| [s.a, s.b]);
-    let outline = [[ob[0], ob[1]], [ob[2], ob[3]]].into_iter();
-    let ends: Vec<[f64; 2]> = match p.detection.bbox {
-        BoxFrom::Contour if !segments.is_empty() => grouped.collect(),
-        BoxFrom::OutlineAndContour => outline.chain(grouped).collect(),
-        // (A contour of no segments has the outline's box.)
-        BoxFrom::Outline | BoxFrom::Contour => outline
-            .chain(
-                beyond
-                    .iter()
-                    .flat_map(|&s| [fd.segments[s].a, fd.segments[s].b]),
-            )
-            .collect(),
-    };
-    let bbox = bbox_of(&ends);
-    // A box reaches no farther than the image: the object's part outside is not seen.
-    let (w, h) = (fd.width as f64, fd.height as f64);
-    let bbox = [
-        bbox[0].clamp(0.0, w),
-        bbox[1].clamp(0.0, h),
-        bbox[2].clamp(0.0, w),
-        bbox[3].clamp(0.0, h),
-    ];
-    Detection {
-        model: model.name.clone(),
-        score,
-        bbox,
-        segments,
-        skeleton,
-        evidence: Default::default(),
-    }
+    beyond
 }
 
 #[cfg(test)]

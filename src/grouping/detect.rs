@@ -188,12 +188,8 @@ pub struct Hypothesis {
 /// the outline's verification is what ranks hypotheses across images; then the particle
 /// filter walks the skeleton only from the `walk_top` best placements left after
 /// non-maximum suppression, grouping their contours (Sects. 3 to 6). A walk whose fit
-/// explains the outline better than its placement replaces it. The score of a hypothesis:
-/// its elastic outline support above the clutter of its box (`clutter_power`), times the
-/// share of its skeleton that center points back (`symmetry_weight`, the paper's local
-/// symmetry; [`verify::skeleton_support`], a geometric mean over the paths), times
-/// `1 − overshoot_weight × overshoot` (its backing segments running on past the outline,
-/// [`verify::overshoot`]).
+/// explains the outline better than its placement replaces it. Each is then scored
+/// (`score`).
 pub fn hypotheses(
     fd: &FrameData<'_>,
     model: &ShapeModel,
@@ -207,20 +203,54 @@ pub fn hypotheses(
     let check = verify::Check::of(p);
     let outline =
         Outline::of(model, d.outline_points).with_rarity_weights(d.rarity_power, check.sin_tol);
-    let max_rot = check.max_rot;
     let coarse = Outline::of(model, (d.outline_points / 4).max(8))
         .with_rarity_weights(d.rarity_power, check.sin_tol);
-    let v = |pl| verify::verify(fd.grid, &outline, pl, &check, None);
     let mut placed: Vec<(Seed, Verdict)> = seeds(fd, model, &coarse, p)
         .into_iter()
-        .map(|s| (s, v(s.verdict.placement)))
+        .map(|s| {
+            (
+                s,
+                verify::verify(fd.grid, &outline, s.verdict.placement, &check, None),
+            )
+        })
         .collect();
     placed.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
     work.times.seeds_ms += lap(&mut mark);
-    // Refine the best few placements only (the local search is costly).
-    // Each from its own aspect and, when `refine_aspect` is above 1, also from that much
-    // wider and narrower: a seed's aspect is the model's, and the local search seldom
-    // walks far from it (mugs far wider than the drawn one).
+    refine_best(fd.grid, &outline, &check, d, &mut placed);
+    let kept = walk_starts(&outline, d, &mut placed);
+    work.times.refine_ms += lap(&mut mark);
+    let mut out = Vec::new();
+    for (si, &i) in kept.iter().enumerate() {
+        let (seed, verdict) = placed[i];
+        let (walks, verdict) = walks_from(
+            fd,
+            model,
+            &outline,
+            &check,
+            (si, seed, verdict),
+            p,
+            rng,
+            observer,
+            &mut work.steps,
+        );
+        work.times.walks_ms += lap(&mut mark);
+        out.push(score(fd, model, &outline, &check, &walks, verdict, p));
+        work.times.scoring_ms += lap(&mut mark);
+    }
+    out
+}
+
+/// Refines the best `refine_top` placements in place (the local search is costly), each
+/// from its own aspect and, when `refine_aspect` is above 1, also from that much wider and
+/// narrower: a seed's aspect is the model's, and the local search seldom walks far from it
+/// (mugs far wider than the drawn one).
+fn refine_best(
+    grid: &SegmentGrid<'_>,
+    outline: &Outline,
+    check: &verify::Check,
+    d: &crate::params::DetectionParams,
+    placed: &mut [(Seed, Verdict)],
+) {
     let a = d.refine_aspect.max(1.0);
     let aspects: &[f64] = if a > 1.0 { &[1.0, a, 1.0 / a] } else { &[1.0] };
     for (_, verdict) in placed.iter_mut().take(d.refine_top) {
@@ -230,122 +260,169 @@ pub fn hypotheses(
                 aspect: start.aspect * k,
                 ..start
             };
-            let r = verify::refine(fd.grid, &outline, pl, &check, d.refine_rounds);
+            let r = verify::refine(grid, outline, pl, check, d.refine_rounds);
             if k == 1.0 || r.score > verdict.score {
                 *verdict = r;
             }
         }
     }
-    // The walks start from the best placements by the final score's measure of the outline:
-    // its support above clutter (`clutter_power`).
-    let above_clutter = |v: &Verdict| (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power);
-    let key = |v: &Verdict| v.score * above_clutter(v);
+}
+
+/// The final score's measure of a placement's outline alone: its support above clutter,
+/// `(1 − clutter)^clutter_power` times its verification score.
+fn above_clutter(v: &Verdict, d: &crate::params::DetectionParams) -> f64 {
+    (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power)
+}
+
+/// Sorts `placed` by the final score's measure of the outline (support above clutter) and
+/// returns the indices of the `walk_top` best left after non-maximum suppression: the
+/// placements the walks start from.
+fn walk_starts(
+    outline: &Outline,
+    d: &crate::params::DetectionParams,
+    placed: &mut [(Seed, Verdict)],
+) -> Vec<usize> {
+    let key = |v: &Verdict| v.score * above_clutter(v, d);
     placed.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
     let boxes: Vec<[f64; 4]> = placed
         .iter()
         .map(|(_, v)| verify::bbox_of(&outline.place(&v.placement).0))
         .collect();
-    let kept: Vec<usize> = greedy_nms(boxes.len(), d.walk_top, |k, i| {
+    greedy_nms(boxes.len(), d.walk_top, |k, i| {
         iou(&boxes[k], &boxes[i]) > d.nms_iou
     })
     .into_iter()
     .map(|(k, _)| k)
-    .collect();
-    let range = scale_range(model, fd.height, p);
+    .collect()
+}
+
+/// Walks the model's paths from a verified placement (`start`: the walk's index among the
+/// image's starts, its seed and the placement's verdict): the main path from the seed's own
+/// center when the placement did not move off it (else from a center point near where the
+/// placement puts the path's start), each further path where the paths walked so far place
+/// it. Returns the walks (with their path indices) and the verdict, replaced by that of the
+/// similarity the walks imply when it verifies better and lies in the scale range.
+#[allow(clippy::too_many_arguments)]
+fn walks_from(
+    fd: &FrameData<'_>,
+    model: &ShapeModel,
+    outline: &Outline,
+    check: &verify::Check,
+    (si, seed, mut verdict): (usize, Seed, Verdict),
+    p: &Params,
+    rng: &mut ChaCha8Rng,
+    observer: &mut dyn Observer,
+    steps: &mut usize,
+) -> (Vec<(usize, Walk)>, Verdict) {
+    let pl = verdict.placement;
     let main_plan = PathPlan::of(&model.paths[0]);
     let pk0 = model.paths[0].points[main_plan.k0];
-    work.times.refine_ms += lap(&mut mark);
-    let steps = &mut work.steps;
-    let mut out = Vec::new();
-    for (si, &i) in kept.iter().enumerate() {
-        let (seed, mut verdict) = placed[i];
-        let pl = verdict.placement;
-        let frame = Frame {
-            scale: pl.scale,
-            theta: pl.theta,
-        };
-        // Walk from the verified placement, or from the seed's own center when the
-        // placement did not move off it.
-        let start = if pl == seed.verdict.placement {
-            seed.start
-        } else {
-            start_near(fd, main_plan, [pk0.x, pk0.y, pk0.r], frame, &pl, p)
-        };
-        let main = walk(fd, model, 0, si, start, p, rng, observer, steps);
-        let mut fit = main.fit;
-        let mut walks = vec![(0usize, main)];
-        for pi in 1..model.paths.len() {
-            if let Some(w) = further_path(fd, model, pi, si, &fit, p, rng, observer, steps) {
-                add_walk(&mut fit, &model.paths[pi], &w);
-                walks.push((pi, w));
-            }
+    let frame = Frame {
+        scale: pl.scale,
+        theta: pl.theta,
+    };
+    let start = if pl == seed.verdict.placement {
+        seed.start
+    } else {
+        start_near(fd, main_plan, [pk0.x, pk0.y, pk0.r], frame, &pl, p)
+    };
+    let main = walk(fd, model, 0, si, start, p, rng, observer, steps);
+    let mut fit = main.fit;
+    let mut walks = vec![(0usize, main)];
+    for pi in 1..model.paths.len() {
+        if let Some(w) = further_path(fd, model, pi, si, &fit, p, rng, observer, steps) {
+            add_walk(&mut fit, &model.paths[pi], &w);
+            walks.push((pi, w));
         }
-        work.times.walks_ms += lap(&mut mark);
-        if let Some((scale, theta, t)) = fit.solve(0.0) {
-            let walked = v(Placement {
+    }
+    if let Some((scale, theta, t)) = fit.solve(0.0) {
+        let walked = verify::verify(
+            fd.grid,
+            outline,
+            Placement {
                 t,
                 scale,
                 aspect: 1.0,
-                theta: theta.clamp(-max_rot, max_rot),
-            });
-            if (range[0]..=range[1]).contains(&scale) && walked.score > verdict.score {
-                verdict = walked;
-            }
-        }
-        let quality = walks.iter().map(|(_, w)| w.quality).sum::<f64>() / walks.len() as f64;
-        let sym = verify::skeleton_support(
-            fd.centers,
-            fd.scene.index,
-            model,
-            &verdict.placement,
-            check.sin_tol,
+                theta: theta.clamp(-check.max_rot, check.max_rot),
+            },
+            check,
+            None,
         );
-        let fit = if d.elastic_reach > 0.0 {
-            elastic::elastic_fit(
-                fd.grid,
-                &outline,
-                &verdict.placement,
-                &check,
-                verdict.clutter,
-                &elastic::Elastic::of(d),
-            )
-        } else {
-            elastic::ElasticFit {
-                score: verdict.score,
-                shifts: Vec::new(),
-            }
-        };
-        let elastic = fit.score;
-        // Outline evidence times symmetry evidence: an outline backed by edges that do not
-        // also face each other across the skeleton (Sect. 4) is most likely clutter.
-        // The elastically bent outline's backing segments, and how far they run past it.
-        let bent = fit.bend(&outline, &verdict.placement, check.tol);
-        let overshoot = verify::overshoot(fd.grid, &bent.pts, &bent.tans, bent.tau, check.sin_tol);
-        // The elastic score is normalised by the headroom above clutter, `1 − c`; taken back
-        // by `clutter_power` 1 it is the plain excess of support over clutter, so that a
-        // placement in heavy clutter, whose support is the least telling, ranks lower.
-        let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
-            * (1.0 - d.symmetry_weight + d.symmetry_weight * sym)
-            * (1.0 - d.overshoot_weight * overshoot).max(0.0)
-            * above_clutter(&verdict);
-        let mut detection = super::contour::detection(fd, model, &bent, &walks, &verdict, score, p);
-        detection.evidence = super::Evidence {
-            outline: verdict.score,
-            elastic,
-            support: verdict.support,
-            clutter: verdict.clutter,
-            walk: quality,
-            symmetry: sym,
-            scale: verdict.placement.scale,
-            arcs: verify::arc_supports(fd.grid, &outline, &verdict.placement, &check),
-            overshoot,
-            // Set after non-maximum suppression, when the frame's colours are known.
-            region: 0.0,
-        };
-        out.push(Hypothesis { detection, verdict });
-        work.times.scoring_ms += lap(&mut mark);
+        let range = scale_range(model, fd.height, p);
+        if (range[0]..=range[1]).contains(&scale) && walked.score > verdict.score {
+            verdict = walked;
+        }
     }
-    out
+    (walks, verdict)
+}
+
+/// Scores a walked hypothesis and groups its contour. The score: its elastic outline
+/// support above the clutter of its box (`clutter_power`), times the share of its skeleton
+/// that center points back (`symmetry_weight`, the paper's local symmetry;
+/// [`verify::skeleton_support`], a geometric mean over the paths), times
+/// `1 − overshoot_weight × overshoot` (its backing segments running on past the outline,
+/// [`verify::overshoot`]).
+fn score(
+    fd: &FrameData<'_>,
+    model: &ShapeModel,
+    outline: &Outline,
+    check: &verify::Check,
+    walks: &[(usize, Walk)],
+    verdict: Verdict,
+    p: &Params,
+) -> Hypothesis {
+    let d = &p.detection;
+    let quality = walks.iter().map(|(_, w)| w.quality).sum::<f64>() / walks.len() as f64;
+    let sym = verify::skeleton_support(
+        fd.centers,
+        fd.scene.index,
+        model,
+        &verdict.placement,
+        check.sin_tol,
+    );
+    let fit = if d.elastic_reach > 0.0 {
+        elastic::elastic_fit(
+            fd.grid,
+            outline,
+            &verdict.placement,
+            check,
+            verdict.clutter,
+            &elastic::Elastic::of(d),
+        )
+    } else {
+        elastic::ElasticFit {
+            score: verdict.score,
+            shifts: Vec::new(),
+        }
+    };
+    let elastic = fit.score;
+    // Outline evidence times symmetry evidence: an outline backed by edges that do not
+    // also face each other across the skeleton (Sect. 4) is most likely clutter.
+    // The elastically bent outline's backing segments, and how far they run past it.
+    let bent = fit.bend(outline, &verdict.placement, check.tol);
+    let overshoot = verify::overshoot(fd.grid, &bent.pts, &bent.tans, bent.tau, check.sin_tol);
+    // The elastic score is normalised by the headroom above clutter, `1 − c`; taken back
+    // by `clutter_power` 1 it is the plain excess of support over clutter, so that a
+    // placement in heavy clutter, whose support is the least telling, ranks lower.
+    let score = (d.verify_weight * elastic + (1.0 - d.verify_weight) * quality)
+        * (1.0 - d.symmetry_weight + d.symmetry_weight * sym)
+        * (1.0 - d.overshoot_weight * overshoot).max(0.0)
+        * above_clutter(&verdict, d);
+    let mut detection = super::contour::detection(fd, model, &bent, walks, &verdict, score, p);
+    detection.evidence = super::Evidence {
+        outline: verdict.score,
+        elastic,
+        support: verdict.support,
+        clutter: verdict.clutter,
+        walk: quality,
+        symmetry: sym,
+        scale: verdict.placement.scale,
+        arcs: verify::arc_supports(fd.grid, outline, &verdict.placement, check),
+        overshoot,
+        // Set after non-maximum suppression, when the frame's colours are known.
+        region: 0.0,
+    };
+    Hypothesis { detection, verdict }
 }
 
 /// Adds a walk's real steps to a fit.
