@@ -128,7 +128,10 @@ pub struct RunParams<'a> {
 }
 
 /// Runs the particle filter along `path` from `start`; `report` gets every step when
-/// `want_walks` (walk reconstruction costs `O(N t)` per step).
+/// `want_walks` (walk reconstruction costs `O(N t)` per step). Each step moves every
+/// particle (`Stepper::advance`: eqs. 6 to 9), then normalises the weights and resamples
+/// when `N_eff` falls below `resample_threshold · N` (`reweigh`: eq. 10). The walk of the
+/// heaviest particle is the result (ties: the better mean likelihood).
 pub fn run(
     scene: Scene<'_>,
     path: &ModelPath,
@@ -143,147 +146,29 @@ pub fn run(
     let pts = &path.points;
     let k0 = start.model_index.min(pts.len() - 1);
     let mut tree = Tree::new();
-    let root = tree.push(TNode {
-        center: start.center,
-        pose: start.pose,
-        model_index: k0 as u32,
-        parent: None,
-    });
-    let mut fit = SimilarityFit::default();
-    if start.center.is_some() {
-        fit.add(
-            [pts[k0].x, pts[k0].y],
-            pts[k0].r,
-            [start.pose[0], start.pose[1]],
-            start.pose[2],
-        );
-    }
-    let init = Particle {
-        node: root,
-        log_w: -(n as f64).ln(),
-        pose: start.pose,
-        last: start.center,
-        anchor: (start.pose, start.center),
-        fit,
-        frame: start.frame,
-        quality: if start.center.is_some() {
-            1.0
-        } else {
-            f.miss_likelihood
-        },
-        real: start.center.is_some() as u32,
-    };
-    let mut particles = vec![init; n];
-    let gate = motion::gate(f.alpha);
+    let mut particles = vec![initial(&mut tree, start, pts, k0, f); n];
     let order = visiting_order(pts.len(), k0);
-    let mut cands: Vec<Candidate> = Vec::new();
-    let mut gated: Vec<(f64, u32, f64)> = Vec::new();
-    // C(c1, c2) depends on the two centers only: computed once per pair and run.
-    let mut memo: HashMap<(u32, u32), f64> = HashMap::default();
-    // The step's leaf caches and candidate buffer: cleared at each step, allocated once.
-    let mut cache: HashMap<u32, Step> = HashMap::default();
-    let mut children: HashMap<(u32, Option<u32>), Particle> = HashMap::default();
-    let mut arena: Vec<Candidate> = Vec::new();
+    let mut stepper = Stepper {
+        scene,
+        pts,
+        k0,
+        p,
+        seed_frame: start.frame,
+        gate: motion::gate(f.alpha),
+        cands: Vec::new(),
+        gated: Vec::new(),
+        memo: HashMap::default(),
+        cache: HashMap::default(),
+        children: HashMap::default(),
+        arena: Vec::new(),
+    };
     for (t, &(m, pm)) in order.iter().enumerate() {
-        let mut n_cands = 0;
-        // Particles on one leaf have one state (copies made by resampling): they share
-        // their candidates, and copies that draw the same next center share the new leaf,
-        // so the work per step follows the number of distinct hypotheses, not N.
-        cache.clear();
-        children.clear();
-        arena.clear();
-        for part in particles.iter_mut() {
-            let leaf = part.node;
-            let st = cache.entry(leaf).or_insert_with(|| {
-                let (mean, sxy, sr) = candidates(
-                    scene,
-                    pts,
-                    (m, pm, k0),
-                    &*part,
-                    p,
-                    gate,
-                    &mut cands,
-                    &mut gated,
-                    &mut memo,
-                );
-                let mass: f64 = cands.iter().map(Candidate::mass).sum();
-                n_cands += cands.len();
-                let at = arena.len();
-                arena.extend_from_slice(&cands);
-                let total = mass + f.miss_likelihood;
-                Step {
-                    mean,
-                    sigma: [sxy, sr],
-                    total,
-                    log_total: total.ln(),
-                    cands: (at, arena.len()),
-                    proposal: proposal::Proposal::fit(&cands, 1.0),
-                }
-            });
-            let sc = &arena[st.cands.0..st.cands.1];
-            part.log_w += st.log_total;
-            let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
-                None
-            } else {
-                st.proposal.and_then(|g| g.draw(sc, st.sigma, rng))
-            };
-            let (center, pose, lik) = match pick {
-                Some(i) => (sc[i].center, sc[i].xyr, sc[i].likelihood),
-                None => (None, st.mean, f.miss_likelihood),
-            };
-            if let Some(child) = children.get(&(leaf, center)) {
-                *part = Particle {
-                    log_w: part.log_w,
-                    ..*child
-                };
-                continue;
-            }
-            part.node = tree.push(TNode {
-                center,
-                pose,
-                model_index: m as u32,
-                parent: Some(leaf),
-            });
-            part.pose = pose;
-            part.quality += lik;
-            if center.is_some() {
-                part.last = center;
-                part.real += 1;
-                part.fit
-                    .add([pts[m].x, pts[m].y], pts[m].r, [pose[0], pose[1]], pose[2]);
-                part.frame = refit(&part.fit, start.frame, p, f);
-            }
-            children.insert((leaf, center), *part);
-        }
-        let mut log_w: Vec<f64> = particles.iter().map(|q| q.log_w).collect();
-        let w = resample::normalise(&mut log_w);
-        for (q, lw) in particles.iter_mut().zip(&log_w) {
-            q.log_w = *lw;
-        }
-        let ne = resample::n_eff(&w);
-        let walks = if want_walks {
-            particles
-                .iter()
-                .zip(&w)
-                .map(|(q, wi)| (tree.walk(q.node).iter().map(|nd| nd.pose).collect(), *wi))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let resampled = ne < f.resample_threshold * n as f64;
-        if resampled {
-            let idx = resample::systematic(&w, n, rng);
-            let old = particles.clone();
-            let u = -(n as f64).ln();
-            particles = idx
-                .into_iter()
-                .map(|i| Particle { log_w: u, ..old[i] })
-                .collect();
-        }
+        let n_cands = stepper.advance(&mut particles, &mut tree, (m, pm), rng);
+        let (walks, n_eff, resampled) = reweigh(&mut particles, &tree, f, rng, want_walks);
         report(StepReport {
             step: t,
             walks,
-            n_eff: ne,
+            n_eff,
             candidates: n_cands,
             resampled,
         });
@@ -305,6 +190,198 @@ pub fn run(
         quality: best.quality / steps as f64,
         real_steps: best.real as usize,
     }
+}
+
+/// The particle every one of the set starts as: on `start`'s center (or pose) at model
+/// point `k0`, the root of `tree`, weight `1 / N`.
+fn initial(
+    tree: &mut Tree,
+    start: Start,
+    pts: &[crate::model::PathPoint],
+    k0: usize,
+    f: &FilterParams,
+) -> Particle {
+    let root = tree.push(TNode {
+        center: start.center,
+        pose: start.pose,
+        model_index: k0 as u32,
+        parent: None,
+    });
+    let mut fit = SimilarityFit::default();
+    if start.center.is_some() {
+        fit.add(
+            [pts[k0].x, pts[k0].y],
+            pts[k0].r,
+            [start.pose[0], start.pose[1]],
+            start.pose[2],
+        );
+    }
+    Particle {
+        node: root,
+        log_w: -(f.particles as f64).ln(),
+        pose: start.pose,
+        last: start.center,
+        anchor: (start.pose, start.center),
+        fit,
+        frame: start.frame,
+        quality: if start.center.is_some() {
+            1.0
+        } else {
+            f.miss_likelihood
+        },
+        real: start.center.is_some() as u32,
+    }
+}
+
+/// One run's step machinery: what the steps read, and their buffers (cleared at each step,
+/// allocated once).
+struct Stepper<'a> {
+    scene: Scene<'a>,
+    pts: &'a [crate::model::PathPoint],
+    k0: usize,
+    p: RunParams<'a>,
+    /// The start's frame: a particle's frame until its walk fixes one ([`refit`]).
+    seed_frame: Frame,
+    /// The motion density's gate (`α`, as a squared Mahalanobis distance).
+    gate: f64,
+    cands: Vec<Candidate>,
+    gated: Vec<(f64, u32, f64)>,
+    /// C(c1, c2) depends on the two centers only: computed once per pair and run.
+    memo: HashMap<(u32, u32), f64>,
+    /// Each leaf's shared step.
+    cache: HashMap<u32, Step>,
+    /// The leaf each (leaf, drawn center) made.
+    children: HashMap<(u32, Option<u32>), Particle>,
+    /// The candidates of all leaves of the step.
+    arena: Vec<Candidate>,
+}
+
+impl Stepper<'_> {
+    /// Moves every particle to model point `m` (from `pm`): its weight times the candidates'
+    /// total mass (eq. 6), its next center drawn through the proposal of eqs. (7)-(9), or
+    /// the gap with probability `miss_likelihood / total`. Returns how many candidates the
+    /// step weighed.
+    fn advance(
+        &mut self,
+        particles: &mut [Particle],
+        tree: &mut Tree,
+        (m, pm): (usize, usize),
+        rng: &mut impl Rng,
+    ) -> usize {
+        let (f, pts, p) = (self.p.filter, self.pts, self.p);
+        let mut n_cands = 0;
+        // Particles on one leaf have one state (copies made by resampling): they share
+        // their candidates, and copies that draw the same next center share the new leaf,
+        // so the work per step follows the number of distinct hypotheses, not N.
+        self.cache.clear();
+        self.children.clear();
+        self.arena.clear();
+        for part in particles.iter_mut() {
+            let leaf = part.node;
+            let st = self.cache.entry(leaf).or_insert_with(|| {
+                let (mean, sxy, sr) = candidates(
+                    self.scene,
+                    pts,
+                    (m, pm, self.k0),
+                    &*part,
+                    p,
+                    self.gate,
+                    &mut self.cands,
+                    &mut self.gated,
+                    &mut self.memo,
+                );
+                let mass: f64 = self.cands.iter().map(Candidate::mass).sum();
+                n_cands += self.cands.len();
+                let at = self.arena.len();
+                self.arena.extend_from_slice(&self.cands);
+                let total = mass + f.miss_likelihood;
+                Step {
+                    mean,
+                    sigma: [sxy, sr],
+                    total,
+                    log_total: total.ln(),
+                    cands: (at, self.arena.len()),
+                    proposal: proposal::Proposal::fit(&self.cands, 1.0),
+                }
+            });
+            let sc = &self.arena[st.cands.0..st.cands.1];
+            part.log_w += st.log_total;
+            let pick = if rng.random::<f64>() * st.total < f.miss_likelihood {
+                None
+            } else {
+                st.proposal.and_then(|g| g.draw(sc, st.sigma, rng))
+            };
+            let (center, pose, lik) = match pick {
+                Some(i) => (sc[i].center, sc[i].xyr, sc[i].likelihood),
+                None => (None, st.mean, f.miss_likelihood),
+            };
+            if let Some(child) = self.children.get(&(leaf, center)) {
+                *part = Particle {
+                    log_w: part.log_w,
+                    ..*child
+                };
+                continue;
+            }
+            part.node = tree.push(TNode {
+                center,
+                pose,
+                model_index: m as u32,
+                parent: Some(leaf),
+            });
+            part.pose = pose;
+            part.quality += lik;
+            if center.is_some() {
+                part.last = center;
+                part.real += 1;
+                part.fit
+                    .add([pts[m].x, pts[m].y], pts[m].r, [pose[0], pose[1]], pose[2]);
+                part.frame = refit(&part.fit, self.seed_frame, p, f);
+            }
+            self.children.insert((leaf, center), *part);
+        }
+        n_cands
+    }
+}
+
+/// Normalises the particles' weights and resamples them (systematic, weights reset to
+/// `1 / N`) when `N_eff` (eq. 10) is below `resample_threshold · N`. Returns the walks
+/// and normalised weights before resampling (when `want_walks`), `N_eff` and whether it
+/// resampled.
+#[allow(clippy::type_complexity)]
+fn reweigh(
+    particles: &mut Vec<Particle>,
+    tree: &Tree,
+    f: &FilterParams,
+    rng: &mut impl Rng,
+    want_walks: bool,
+) -> (Vec<(Vec<[f64; 3]>, f64)>, f64, bool) {
+    let n = particles.len();
+    let mut log_w: Vec<f64> = particles.iter().map(|q| q.log_w).collect();
+    let w = resample::normalise(&mut log_w);
+    for (q, lw) in particles.iter_mut().zip(&log_w) {
+        q.log_w = *lw;
+    }
+    let ne = resample::n_eff(&w);
+    let walks = if want_walks {
+        particles
+            .iter()
+            .zip(&w)
+            .map(|(q, wi)| (tree.walk(q.node).iter().map(|nd| nd.pose).collect(), *wi))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let resampled = ne < f.resample_threshold * n as f64;
+    if resampled {
+        let idx = resample::systematic(&w, n, rng);
+        let old = particles.clone();
+        let u = -(n as f64).ln();
+        *particles = idx
+            .into_iter()
+            .map(|i| Particle { log_w: u, ..old[i] })
+            .collect();
+    }
+    (walks, ne, resampled)
 }
 
 /// A particle's frame re-estimated from its walk: Procrustes rotation (clamped to
