@@ -40,7 +40,10 @@ pub(super) fn placement_at(frame: Frame, m: [f64; 2], x: [f64; 2]) -> Placement 
 /// An axis rotation this close to upright (radians, 5°) makes the upright seed redundant.
 const UPRIGHT_TOL: f64 = 0.087;
 
-/// Seeds of the main path, best first, after non-maximum suppression.
+/// Seeds of the main path, best first, after non-maximum suppression: a seed at each of
+/// `seeds_per_pair` center points of every symmetric pair ([`center_seeds`]) and at each
+/// placement the skeleton's stretches vote for ([`super::vote`]), ranked coarse to fine
+/// (`seed_prefilter`), then one start per stretch of a pair ([`suppressed`]).
 pub(super) fn seeds(
     fd: &FrameData<'_>,
     model: &ShapeModel,
@@ -51,8 +54,6 @@ pub(super) fn seeds(
     let plan = PathPlan::of(path);
     let pk = path.points[plan.k0];
     let range = scale_range(model, fd.height, p);
-    let max_rot = p.filter.max_rotation_deg.to_radians();
-    let model_angle = plan.tangent[1].atan2(plan.tangent[0]);
     let check = verify::Check::of(p);
     // Coarse to fine: with a prefilter, seeds are verified on a tiny outline first.
     let d = &p.detection;
@@ -61,7 +62,42 @@ pub(super) fn seeds(
             .with_rarity_weights(d.rarity_power, check.sin_tol)
     });
     let first = tiny.as_ref().unwrap_or(outline);
-    // `seeds_per_pair` seeds per source-segment pair: its centers at 1/(k+1) .. k/(k+1).
+    let quick = |pl| verify::quick(fd.grid, first, pl, &check);
+    let mut out = center_seeds(fd, plan, pk, range, p, &quick);
+    // Placements whole stretches of the skeleton vote for (`vote.rs`), as seeds at `k0`.
+    for pl in super::vote::placements(fd.centers, model, range, p, d.vote_seeds) {
+        let frame = Frame {
+            scale: pl.scale,
+            theta: pl.theta,
+        };
+        let start = start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p);
+        out.push(Seed {
+            start,
+            verdict: quick(pl),
+        });
+    }
+    if tiny.is_some() {
+        out = prefiltered(out, d.seed_prefilter, 4 * d.starts, |pl| {
+            verify::quick(fd.grid, outline, pl, &check)
+        });
+    }
+    suppressed(&out, p)
+}
+
+/// A seed at each of `seeds_per_pair` center points of every symmetric pair (at 1/(k+1) ..
+/// k/(k+1) of its centers) whose radius puts the model in the scale `range`, at the
+/// rotations the center's axis implies (either way along it) and upright
+/// (`upright_seeds`), each ranked by `quick`.
+fn center_seeds(
+    fd: &FrameData<'_>,
+    plan: PathPlan,
+    pk: crate::model::PathPoint,
+    range: [f64; 2],
+    p: &Params,
+    quick: &dyn Fn(Placement) -> Verdict,
+) -> Vec<Seed> {
+    let max_rot = p.filter.max_rotation_deg.to_radians();
+    let model_angle = plan.tangent[1].atan2(plan.tangent[0]);
     let mut by_pair: std::collections::BTreeMap<[usize; 2], Vec<u32>> = Default::default();
     for (i, c) in fd.centers.iter().enumerate() {
         let s = c.r / pk.r.max(1e-6);
@@ -78,7 +114,6 @@ pub(super) fn seeds(
     });
     for ci in picks {
         let c = &fd.centers[ci as usize];
-        // The rotations the center's axis implies (either way along it), and upright.
         let mut thetas: Vec<f64> = [1.0, -1.0]
             .into_iter()
             .map(|sign: f64| wrap((sign * c.axis[1]).atan2(sign * c.axis[0]) - model_angle))
@@ -93,7 +128,6 @@ pub(super) fn seeds(
                 theta,
             };
             let pl = placement_at(frame, [pk.x, pk.y], c.pos);
-            let verdict = verify::quick(fd.grid, first, pl, &check);
             out.push(Seed {
                 start: Start {
                     model_index: plan.k0,
@@ -101,28 +135,20 @@ pub(super) fn seeds(
                     pose: c.xyr(),
                     frame,
                 },
-                verdict,
+                verdict: quick(pl),
             });
         }
     }
-    // Placements whole stretches of the skeleton vote for (`vote.rs`), as seeds at `k0`.
-    for pl in super::vote::placements(fd.centers, model, range, p, p.detection.vote_seeds) {
-        let frame = Frame {
-            scale: pl.scale,
-            theta: pl.theta,
-        };
-        let start = start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p);
-        let verdict = verify::quick(fd.grid, first, pl, &check);
-        out.push(Seed { start, verdict });
-    }
-    if tiny.is_some() {
-        out = prefiltered(out, d.seed_prefilter, 4 * d.starts, |pl| {
-            verify::quick(fd.grid, outline, pl, &check)
-        });
-    }
+    out
+}
+
+/// The best `starts` of `seeds`, one per stretch of a symmetric pair: a seed whose start
+/// disk lies within `seed_nms_distance` of the smaller radius of a better one's, radii
+/// within `seed_nms_radius_ratio`, is dropped.
+fn suppressed(seeds: &[Seed], p: &Params) -> Vec<Seed> {
     // Best first, ties by center, then as made (a stable sort's order, by an unstable sort
     // of small keys: thousands of seeds a frame, most never looked at again).
-    let mut order: Vec<(f64, Option<u32>, u32)> = out
+    let mut order: Vec<(f64, Option<u32>, u32)> = seeds
         .iter()
         .enumerate()
         .map(|(i, s)| (s.verdict.score, s.start.center, i as u32))
@@ -136,7 +162,7 @@ pub(super) fn seeds(
         if kept.len() >= p.detection.starts {
             break;
         }
-        let s = out[i as usize];
+        let s = seeds[i as usize];
         let close = kept.iter().any(|k| {
             let (a, b) = (k.start.pose, s.start.pose);
             alike.contains(&(a[2] / b[2]))
