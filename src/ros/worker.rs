@@ -15,8 +15,8 @@ use super::stats::Stats;
 use crate::grouping::observer::Tee;
 use crate::grouping::{FrameResult, NoObserver, Observer, Pipeline, StepView};
 use crate::interfaces::{
-    ContourArray, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose, PoseArray,
-    decode_compressed, decode_image, frame_markers, head_pose, walk_path,
+    ContourArray, DecodedImage, Header, Image, ImageLimits, MarkerArray, MarkerStyle, Path, Pose,
+    PoseArray, decode_compressed, decode_image, frame_markers, head_pose, walk_path,
 };
 use crate::model::ShapeModel;
 
@@ -181,64 +181,93 @@ pub(super) fn run(
         };
         let mut observer = Tee(own, &mut *external);
         observer.set_stamp(header.stamp.as_nanos());
-        // A panic inside the engine is counted like an error and the node keeps serving.
-        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let (input, colour) = decoded.input(cfg.node.input_is_edge_map);
-            pipeline.run_coloured(input, colour, &mut observer)
-        }));
-        let result = match run {
-            Ok(Ok(r)) => r,
-            Ok(Err(e)) => {
-                stats.error(topic, &format!("pipeline: {e}"));
-                continue;
-            }
-            Err(panic) => {
-                let why = panic
-                    .downcast_ref::<String>()
-                    .map(String::as_str)
-                    .or_else(|| panic.downcast_ref::<&str>().copied())
-                    .unwrap_or("unknown");
-                stats.error(topic, &format!("pipeline panicked: {why}"));
-                continue;
-            }
+        let Some(result) = run_engine(&pipeline, &decoded, &cfg, &mut observer, topic, stats)
+        else {
+            continue;
         };
-        let s = cfg.node.marker_scale;
-        let style = MarkerStyle {
-            metres_per_pixel: s,
-            line_width_px: cfg.node.marker_line_width_px,
-            text_height_px: cfg.node.marker_text_height_px,
-        };
-        publish(
-            &out.contours,
-            "contours",
-            ContourArray::from_result(header, &result),
-            stats,
-        );
-        publish(
-            &out.markers,
-            "markers",
-            frame_markers(header, &result, &style),
-            stats,
-        );
-        if cfg.node.publish_particles {
-            publish(&out.particles, "particles", cloud.poses(header, s), stats);
-        }
-        if cfg.node.publish_path {
-            let walk = result
-                .detections
-                .first()
-                .map(|d| d.skeleton.as_slice())
-                .unwrap_or(&[]);
-            publish(&out.path, "path", walk_path(header, walk, s), stats);
-        }
-        if cfg.node.enable_debug_image {
-            publish(
-                &out.debug_image,
-                "debug image",
-                debug_image(header, &decoded.gray, &result),
-                stats,
-            );
-        }
+        publish_all(&out, header, &result, &cloud, &decoded, &cfg, stats);
         stats.processed(received.elapsed().as_secs_f64() * 1e3);
+    }
+}
+
+/// Runs the pipeline on a decoded frame. An error or a panic inside the engine is counted
+/// against `topic` (and `None` returned) so that the node keeps serving.
+fn run_engine(
+    pipeline: &Pipeline,
+    decoded: &DecodedImage,
+    cfg: &NodeConfig,
+    observer: &mut dyn Observer,
+    topic: &str,
+    stats: &Stats,
+) -> Option<FrameResult> {
+    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let (input, colour) = decoded.input(cfg.node.input_is_edge_map);
+        pipeline.run_coloured(input, colour, observer)
+    }));
+    match run {
+        Ok(Ok(r)) => Some(r),
+        Ok(Err(e)) => {
+            stats.error(topic, &format!("pipeline: {e}"));
+            None
+        }
+        Err(panic) => {
+            let why = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("unknown");
+            stats.error(topic, &format!("pipeline panicked: {why}"));
+            None
+        }
+    }
+}
+
+/// Publishes a frame's results: its contours and skeleton markers, and, as configured, the
+/// particles' heads, the best walk as a path and the debug image.
+fn publish_all(
+    out: &Outputs,
+    header: &Header,
+    result: &FrameResult,
+    cloud: &ParticleCloud,
+    decoded: &DecodedImage,
+    cfg: &NodeConfig,
+    stats: &Stats,
+) {
+    let s = cfg.node.marker_scale;
+    let style = MarkerStyle {
+        metres_per_pixel: s,
+        line_width_px: cfg.node.marker_line_width_px,
+        text_height_px: cfg.node.marker_text_height_px,
+    };
+    publish(
+        &out.contours,
+        "contours",
+        ContourArray::from_result(header, result),
+        stats,
+    );
+    publish(
+        &out.markers,
+        "markers",
+        frame_markers(header, result, &style),
+        stats,
+    );
+    if cfg.node.publish_particles {
+        publish(&out.particles, "particles", cloud.poses(header, s), stats);
+    }
+    if cfg.node.publish_path {
+        let walk = result
+            .detections
+            .first()
+            .map(|d| d.skeleton.as_slice())
+            .unwrap_or(&[]);
+        publish(&out.path, "path", walk_path(header, walk, s), stats);
+    }
+    if cfg.node.enable_debug_image {
+        publish(
+            &out.debug_image,
+            "debug image",
+            debug_image(header, &decoded.gray, result),
+            stats,
+        );
     }
 }
