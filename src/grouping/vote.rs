@@ -265,6 +265,13 @@ pub fn placements(
             });
         }
     }
+    strongest(&bins, model, n)
+}
+
+/// The `n` strongest peaks of the `bins`' vote sums over their 3x3x3 neighbourhoods (a bin
+/// is a peak when no neighbour's sum is larger; ties by key), strongest first, each as the
+/// placement of `model` its neighbourhood's votes average to.
+fn strongest(bins: &Bins<Bin>, model: &ShapeModel, n: usize) -> Vec<Placement> {
     // Neighbourhood sums; a bin is a peak when no neighbour's sum is larger (ties: by key).
     let neighbourhood = |k: (i64, i64, i64)| {
         let mut acc = Bin::default();
