@@ -184,32 +184,7 @@ pub fn replay_observed(
         let settings = &options.frame;
         let observer = &observer;
         for _ in 0..jobs {
-            scope.spawn(move || {
-                loop {
-                    let job = match job_rx.lock().expect("job queue").recv() {
-                        Ok(job) => job,
-                        Err(_) => break,
-                    };
-                    // A panic in the engine costs this frame, not the recording.
-                    let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        if !observed {
-                            return messages::process_frame(pipeline, &job.message, settings);
-                        }
-                        let mut guard = observer.lock().unwrap_or_else(|e| e.into_inner());
-                        match guard.as_deref_mut() {
-                            Some(o) => messages::process_frame_observed(
-                                pipeline,
-                                &job.message,
-                                settings,
-                                o,
-                            ),
-                            None => messages::process_frame(pipeline, &job.message, settings),
-                        }
-                    }))
-                    .unwrap_or_else(|panic| Err(messages::Skip::panic(panic.as_ref())));
-                    let _ = job.reply.send(out);
-                }
-            });
+            scope.spawn(move || work(job_rx, pipeline, settings, observed.then_some(observer)));
         }
         let position = &position;
         let image_topics = &image_topics;
@@ -250,6 +225,37 @@ pub fn replay_observed(
         frames: summary.frames,
     });
     Ok(summary)
+}
+
+/// A worker thread: runs the pipeline on each job's image until the queue closes, and sends
+/// back its results or why the frame is skipped. With an observer, frames pass it one at a
+/// time, under its lock (the single worker then keeps bag order); without one, workers run
+/// side by side and never take that lock.
+fn work(
+    job_rx: &Mutex<Receiver<Job>>,
+    pipeline: &Pipeline,
+    settings: &FrameSettings,
+    observer: Option<&Mutex<Option<&mut (dyn Observer + Send)>>>,
+) {
+    loop {
+        // The queue's lock is held while waiting for a job, not while working on it.
+        let Ok(job) = job_rx.lock().expect("job queue").recv() else {
+            break;
+        };
+        // A panic in the engine costs this frame, not the recording.
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let Some(observer) = observer else {
+                return messages::process_frame(pipeline, &job.message, settings);
+            };
+            let mut guard = observer.lock().unwrap_or_else(|e| e.into_inner());
+            match guard.as_deref_mut() {
+                Some(o) => messages::process_frame_observed(pipeline, &job.message, settings, o),
+                None => messages::process_frame(pipeline, &job.message, settings),
+            }
+        }))
+        .unwrap_or_else(|panic| Err(messages::Skip::panic(panic.as_ref())));
+        let _ = job.reply.send(out);
+    }
 }
 
 /// The reader thread: every event, in order, onto the writer's queue; images also onto the
