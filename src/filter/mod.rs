@@ -98,11 +98,14 @@ struct Particle {
     real: u32,
 }
 
+/// Every particle's walk (poses, oldest first) with its normalised weight.
+pub type Walks = Vec<(Vec<[f64; 3]>, f64)>;
+
 /// Called after every step with the particles' walks (oldest first) and normalised weights;
 /// built only when the observer asks (`want_walks`).
 pub struct StepReport {
     pub step: usize,
-    pub walks: Vec<(Vec<[f64; 3]>, f64)>,
+    pub walks: Walks,
     pub n_eff: f64,
     pub candidates: usize,
     pub resampled: bool,
@@ -347,14 +350,13 @@ impl Stepper<'_> {
 /// `1 / N`) when `N_eff` (eq. 10) is below `resample_threshold · N`. Returns the walks
 /// and normalised weights before resampling (when `want_walks`), `N_eff` and whether it
 /// resampled.
-#[allow(clippy::type_complexity)]
 fn reweigh(
     particles: &mut Vec<Particle>,
     tree: &Tree,
     f: &FilterParams,
     rng: &mut impl Rng,
     want_walks: bool,
-) -> (Vec<(Vec<[f64; 3]>, f64)>, f64, bool) {
+) -> (Walks, f64, bool) {
     let n = particles.len();
     let mut log_w: Vec<f64> = particles.iter().map(|q| q.log_w).collect();
     let w = resample::normalise(&mut log_w);

@@ -27,7 +27,7 @@ use super::trace::{Trace, trace};
 use super::verify::{Verdict, bbox_of};
 use crate::filter::Walk;
 use crate::model::ShapeModel;
-use crate::params::{BoxFrom, Params};
+use crate::params::{BoxFrom, DetectionParams, Params};
 use crate::segments::Segment;
 
 /// Samples per segment when testing whether it lies along the outline.
@@ -257,13 +257,16 @@ pub fn detection(
     p: &Params,
 ) -> Detection {
     let d = &p.detection;
-    let (colours, pts) = traced(fd, bent, p);
+    let sin_tol = d.orientation_tolerance_deg.to_radians().sin();
+    let offset = colour_offset(d, bent.tau);
+    let (colours, pts) = traced(fd, bent, sin_tol, offset, p);
     let band = Band {
         fd,
         pts: &pts,
         tans: &bent.tans,
         tau: bent.tau,
-        sin_tol: d.orientation_tolerance_deg.to_radians().sin(),
+        colour_offset: offset,
+        sin_tol,
         walk_tol: d.contour_walk_tolerance * bent.tau,
         tol: d.contour_tolerance * bent.tau,
         min_along: d.contour_along,
@@ -345,22 +348,22 @@ fn detection_box(
 /// The bent outline traced onto the edges ([`super::trace`]), with the colour model of its
 /// region against its surround on a colour frame when the trace or the contour's colour
 /// rules use it: there the trace weighs each edge by how well it separates those colours
-/// (`detection.trace_colour`).
+/// (`detection.trace_colour`), read `offset` px to either side of it.
 fn traced<'a>(
     fd: &FrameData<'a>,
     bent: &Bent,
+    sin_tol: f64,
+    offset: f64,
     p: &Params,
 ) -> (Option<ColourModel<'a>>, Vec<[f64; 2]>) {
     let d = &p.detection;
     let ob = bent.bbox;
-    let sin_tol = d.orientation_tolerance_deg.to_radians().sin();
     let by_colours =
         d.trace_colour > 0.0 || d.contour_colour_drop > 0.0 || d.contour_colour_join > 0.0;
     let colours = fd.colour.filter(|_| by_colours).and_then(|c| {
         let ring = d.region_ring * (ob[2] - ob[0]).hypot(ob[3] - ob[1]);
         ColourModel::of(c, &bent.pts, ring, d.region_cells)
     });
-    let offset = colour_offset(d, bent.tau);
     let separating = colours.as_ref().filter(|_| d.trace_colour > 0.0).map(|m| {
         move |q: [f64; 2], n: [f64; 2]| {
             1.0 - d.trace_colour + d.trace_colour * m.separation(q, n, offset, d.trace_colour_ratio)
@@ -383,7 +386,7 @@ fn traced<'a>(
 
 /// How far to either side of an edge its colours are read (`detection.trace_colour_offset`
 /// tolerances, at least 1.5 px).
-fn colour_offset(d: &crate::params::DetectionParams, tau: f64) -> f64 {
+fn colour_offset(d: &DetectionParams, tau: f64) -> f64 {
     (d.trace_colour_offset * tau).max(1.5)
 }
 
@@ -394,6 +397,8 @@ struct Band<'a> {
     tans: &'a [[f64; 2]],
     /// The verification tolerance at the placement's size.
     tau: f64,
+    /// How far to either side of an edge its colours are read ([`colour_offset`]).
+    colour_offset: f64,
     sin_tol: f64,
     /// The walk's segments lie along within this (`detection.contour_walk_tolerance`).
     walk_tol: f64,
@@ -446,7 +451,7 @@ impl Band<'_> {
             } else {
                 Vec::new()
             };
-            let offset = colour_offset(d, tau);
+            let offset = self.colour_offset;
             by_colour(
                 &mut chosen,
                 near,

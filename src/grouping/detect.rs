@@ -17,7 +17,7 @@ use crate::centers::CenterPoint;
 use crate::filter::motion::{Frame, SimilarityFit};
 use crate::filter::{self, RunParams, Scene, Start, Walk};
 use crate::model::{ModelPath, ShapeModel};
-use crate::params::Params;
+use crate::params::{DetectionParams, Params};
 use crate::segments::Segment;
 
 /// Where and how a path is walked: its start point `k0`, the skeleton direction there and
@@ -248,7 +248,7 @@ fn refine_best(
     grid: &SegmentGrid<'_>,
     outline: &Outline,
     check: &verify::Check,
-    d: &crate::params::DetectionParams,
+    d: &DetectionParams,
     placed: &mut [(Seed, Verdict)],
 ) {
     let a = d.refine_aspect.max(1.0);
@@ -270,7 +270,7 @@ fn refine_best(
 
 /// The final score's measure of a placement's outline alone: its support above clutter,
 /// `(1 − clutter)^clutter_power` times its verification score.
-fn above_clutter(v: &Verdict, d: &crate::params::DetectionParams) -> f64 {
+fn above_clutter(v: &Verdict, d: &DetectionParams) -> f64 {
     (1.0 - v.clutter).clamp(0.0, 1.0).powf(d.clutter_power)
 }
 
@@ -279,7 +279,7 @@ fn above_clutter(v: &Verdict, d: &crate::params::DetectionParams) -> f64 {
 /// placements the walks start from.
 fn walk_starts(
     outline: &Outline,
-    d: &crate::params::DetectionParams,
+    d: &DetectionParams,
     placed: &mut [(Seed, Verdict)],
 ) -> Vec<usize> {
     let key = |v: &Verdict| v.score * above_clutter(v, d);
@@ -335,7 +335,10 @@ fn walks_from(
             walks.push((pi, w));
         }
     }
-    if let Some((scale, theta, t)) = fit.solve(0.0) {
+    let range = scale_range(model, fd.height, p);
+    if let Some((scale, theta, t)) = fit.solve(0.0)
+        && (range[0]..=range[1]).contains(&scale)
+    {
         let walked = verify::verify(
             fd.grid,
             outline,
@@ -348,8 +351,7 @@ fn walks_from(
             check,
             None,
         );
-        let range = scale_range(model, fd.height, p);
-        if (range[0]..=range[1]).contains(&scale) && walked.score > verdict.score {
+        if walked.score > verdict.score {
             verdict = walked;
         }
     }
