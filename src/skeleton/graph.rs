@@ -86,6 +86,43 @@ fn neighbours(grid: &[bool], w: usize, h: usize, i: usize) -> impl Iterator<Item
 
 /// Builds the graph of a thinned skeleton.
 pub fn build(grid: &[bool], w: usize, h: usize) -> Graph {
+    let (nodes, node_of) = find_nodes(grid, w, h);
+    let mut t = Tracer {
+        grid,
+        w,
+        h,
+        nodes,
+        node_of,
+        used: vec![false; w * h],
+        branches: Vec::new(),
+        direct: Vec::new(),
+    };
+    for s in 0..t.nodes.len() {
+        t.branches_of(s);
+    }
+    // Loops without any node: cut each at one pixel.
+    for (i, &on) in grid.iter().enumerate() {
+        if on && t.node_of[i].is_none() && !t.used[i] {
+            let id = t.nodes.len();
+            t.nodes.push(Node {
+                kind: NodeKind::Other,
+                pixels: vec![i],
+            });
+            t.node_of[i] = Some(id);
+            t.branches_of(id);
+        }
+    }
+    Graph {
+        w,
+        h,
+        nodes: t.nodes,
+        branches: t.branches,
+    }
+}
+
+/// The nodes of a skeleton: every pixel without exactly two neighbours, each 8-connected
+/// cluster of junction pixels (three or more neighbours) as one; and each pixel's node.
+fn find_nodes(grid: &[bool], w: usize, h: usize) -> (Vec<Node>, Vec<Option<usize>>) {
     let n = w * h;
     let degree: Vec<usize> = (0..n)
         .map(|i| {
@@ -129,84 +166,75 @@ pub fn build(grid: &[bool], w: usize, h: usize) -> Graph {
         }
         nodes.push(Node { kind, pixels });
     }
-    let mut used = vec![false; n];
-    let mut branches = Vec::new();
-    let mut direct: Vec<(usize, usize)> = Vec::new();
-    let trace_from = |start_node: usize,
-                      nodes: &[Node],
-                      node_of: &[Option<usize>],
-                      used: &mut Vec<bool>,
-                      branches: &mut Vec<Branch>,
-                      direct: &mut Vec<(usize, usize)>| {
-        for &p in &nodes[start_node].pixels {
-            for q in neighbours(grid, w, h, p).collect::<Vec<_>>() {
-                if let Some(m) = node_of[q] {
+    (nodes, node_of)
+}
+
+/// Follows the branches out of the nodes, marking the chain pixels it has walked.
+struct Tracer<'a> {
+    grid: &'a [bool],
+    w: usize,
+    h: usize,
+    nodes: Vec<Node>,
+    node_of: Vec<Option<usize>>,
+    used: Vec<bool>,
+    branches: Vec<Branch>,
+    /// Two-pixel branches between touching nodes already recorded (by their pixels).
+    direct: Vec<(usize, usize)>,
+}
+
+impl Tracer<'_> {
+    /// Every branch leaving node `start` not walked yet.
+    fn branches_of(&mut self, start: usize) {
+        let pixels = self.nodes[start].pixels.clone();
+        for p in pixels {
+            for q in neighbours(self.grid, self.w, self.h, p).collect::<Vec<_>>() {
+                if let Some(m) = self.node_of[q] {
                     // Two nodes touching: a branch of two pixels, recorded once.
-                    if m != start_node {
-                        let key = (p.min(q), p.max(q));
-                        if !direct.contains(&key) {
-                            direct.push(key);
-                            branches.push(Branch {
-                                a: start_node,
-                                b: m,
-                                pixels: vec![p, q],
-                            });
-                        }
+                    let key = (p.min(q), p.max(q));
+                    if m != start && !self.direct.contains(&key) {
+                        self.direct.push(key);
+                        self.branches.push(Branch {
+                            a: start,
+                            b: m,
+                            pixels: vec![p, q],
+                        });
                     }
-                    continue;
+                } else if !self.used[q] {
+                    let (end, pixels) = self.chain(start, p, q);
+                    self.branches.push(Branch {
+                        a: start,
+                        b: end,
+                        pixels,
+                    });
                 }
-                if used[q] {
-                    continue;
-                }
-                let mut chain = vec![p, q];
-                used[q] = true;
-                let (mut prev, mut cur) = (p, q);
-                let end = loop {
-                    let next: Vec<usize> = neighbours(grid, w, h, cur)
-                        .filter(|&j| j != prev && !(chain.len() == 2 && j == p))
-                        .collect();
-                    if let Some(&j) = next.iter().find(|&&j| node_of[j].is_some()) {
-                        chain.push(j);
-                        break node_of[j].expect("checked");
-                    }
-                    match next.iter().find(|&&j| !used[j]) {
-                        Some(&j) => {
-                            used[j] = true;
-                            chain.push(j);
-                            prev = cur;
-                            cur = j;
-                        }
-                        None => break start_node, // closed back on itself
-                    }
-                };
-                branches.push(Branch {
-                    a: start_node,
-                    b: end,
-                    pixels: chain,
-                });
             }
         }
-    };
-    for s in 0..nodes.len() {
-        trace_from(s, &nodes, &node_of, &mut used, &mut branches, &mut direct);
     }
-    // Loops without any node: cut each at one pixel.
-    for i in 0..n {
-        if grid[i] && node_of[i].is_none() && !used[i] {
-            let id = nodes.len();
-            nodes.push(Node {
-                kind: NodeKind::Other,
-                pixels: vec![i],
-            });
-            node_of[i] = Some(id);
-            trace_from(id, &nodes, &node_of, &mut used, &mut branches, &mut direct);
+
+    /// The chain from node pixel `p` through its free neighbour `q` to the next node
+    /// (`start` itself when the chain closes back on itself): that node and the pixels.
+    fn chain(&mut self, start: usize, p: usize, q: usize) -> (usize, Vec<usize>) {
+        let mut chain = vec![p, q];
+        self.used[q] = true;
+        let (mut prev, mut cur) = (p, q);
+        loop {
+            let next: Vec<usize> = neighbours(self.grid, self.w, self.h, cur)
+                .filter(|&j| j != prev && !(chain.len() == 2 && j == p))
+                .collect();
+            if let Some(&j) = next.iter().find(|&&j| self.node_of[j].is_some()) {
+                chain.push(j);
+                return (self.node_of[j].expect("checked"), chain);
+            }
+            match next.iter().find(|&&j| !self.used[j]) {
+                Some(&j) => {
+                    self.used[j] = true;
+                    chain.push(j);
+                    prev = cur;
+                    cur = j;
+                }
+                None => return (start, chain), // closed back on itself
+            }
         }
-    }
-    Graph {
-        w,
-        h,
-        nodes,
-        branches,
     }
 }
 

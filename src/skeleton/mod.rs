@@ -221,6 +221,56 @@ pub fn direct(graph: &Graph, route: &Route) -> Route {
 pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skeleton> {
     check_mask(mask, what)?;
     let mut notes = Vec::new();
+    let (work, offset) = clean(mask, p, &mut notes);
+    let (w, h) = (work.width() as usize, work.height() as usize);
+    let inside: Vec<bool> = work.pixels().map(|q| q.0[0] > 0).collect();
+    let borders = contour::trace(&work).ok_or_else(|| shape_err(what, "no border found"))?;
+    let mut is_border = vec![false; w * h];
+    for q in borders.outer.iter().chain(borders.holes.iter().flatten()) {
+        is_border[q.1 as usize * w + q.0 as usize] = true;
+    }
+    let ft = distance::feature_transform(&is_border, w, h);
+    check_degenerate(&inside, &ft, p.degenerate_disk_fraction, what)?;
+    let evolved = evolve_border(&borders, p, what)?;
+    let convex_idx = evolved.convex_vertices();
+    let (labels, multi) = segment_labels(&borders, &convex_idx, w, h);
+    let mut grid = prune::mark(&inside, &ft, &labels);
+    for (g, m) in grid.iter_mut().zip(&multi) {
+        *g |= *m;
+    }
+    prune::fill_gaps(&mut grid, &inside, &is_border, w, h);
+    // Branches end at their convex vertices (Bai et al. 2007, Sect. 3): thinning keeps them.
+    let mut anchors = vec![false; w * h];
+    for &i in &convex_idx {
+        let v = borders.outer[i];
+        let k = v.1 as usize * w + v.0 as usize;
+        grid[k] = true;
+        anchors[k] = true;
+    }
+    prune::thin(&mut grid, w, h, &ft, prune::Keep::Anchors(&anchors));
+    let raw = grid.clone();
+    let graph = without_ligatures(&mut grid, &mut anchors, &inside, &ft, (w, h), p);
+    let routes = chosen_routes(&graph, what)?;
+    Ok(Skeleton {
+        width: w,
+        height: h,
+        offset,
+        inside,
+        dce_convex: convex_idx.iter().map(|&i| borders.outer[i]).collect(),
+        dce_vertices: evolved.vertices.iter().map(|&i| borders.outer[i]).collect(),
+        borders,
+        ft,
+        raw,
+        grid,
+        graph,
+        routes,
+        notes,
+    })
+}
+
+/// The shape to skeletonize: the mask's largest part, its small holes filled, cropped to its
+/// box; and the input pixel of the crop's `(0, 0)`. What was changed goes to `notes`.
+fn clean(mask: &GrayImage, p: &ModelParams, notes: &mut Vec<String>) -> (GrayImage, (i64, i64)) {
     // Work on the bounding box of the nonzero pixels only.
     let (pre, pre_offset) = crop(mask);
     let (part, dropped) = contour::largest_part(&pre);
@@ -241,16 +291,12 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
     if !kept.is_empty() {
         notes.push(format!("kept holes of {kept:?} pixels"));
     }
-    let (w, h) = (work.width() as usize, work.height() as usize);
-    let inside: Vec<bool> = work.pixels().map(|q| q.0[0] > 0).collect();
-    let borders = contour::trace(&work).ok_or_else(|| shape_err(what, "no border found"))?;
-    let mut is_border = vec![false; w * h];
-    for q in borders.outer.iter().chain(borders.holes.iter().flatten()) {
-        is_border[q.1 as usize * w + q.0 as usize] = true;
-    }
-    let ft = distance::feature_transform(&is_border, w, h);
-    check_degenerate(&inside, &ft, p.degenerate_disk_fraction, what)?;
+    (work, offset)
+}
 
+/// Discrete curve evolution of the outer border (Bai et al. 2007, Sect. 2); an error when it
+/// leaves fewer than two convex vertices and no hole (no skeleton branch to keep).
+fn evolve_border(borders: &Borders, p: &ModelParams, what: &str) -> Result<dce::Evolved> {
     let poly: Vec<[f64; 2]> = borders
         .outer
         .iter()
@@ -263,52 +309,54 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
             min_relevance: p.dce_min_relevance,
         },
     );
-    let convex_idx = evolved.convex_vertices();
-    if convex_idx.len() < 2 && borders.holes.is_empty() {
+    let convex = evolved.convex_vertices().len();
+    if convex < 2 && borders.holes.is_empty() {
         return Err(shape_err(
             what,
             format!(
-                "degenerate: discrete curve evolution left {} convex vertex, a skeleton needs two",
-                convex_idx.len()
+                "degenerate: discrete curve evolution left {convex} convex vertex, a skeleton needs two"
             ),
         ));
     }
-    let (labels, multi) = segment_labels(&borders, &convex_idx, w, h);
-    let mut grid = prune::mark(&inside, &ft, &labels);
-    for (g, m) in grid.iter_mut().zip(&multi) {
-        *g |= *m;
-    }
-    prune::fill_gaps(&mut grid, &inside, &is_border, w, h);
-    // Branches end at their convex vertices (Bai et al. 2007, Sect. 3): thinning keeps them.
-    let mut anchors = vec![false; w * h];
-    for &i in &convex_idx {
-        let v = borders.outer[i];
-        let k = v.1 as usize * w + v.0 as usize;
-        grid[k] = true;
-        anchors[k] = true;
-    }
-    prune::thin(&mut grid, w, h, &ft, prune::Keep::Anchors(&anchors));
-    let raw = grid.clone();
-    let mut graph = graph::build(&grid, w, h);
+    Ok(evolved)
+}
+
+/// Removes ligatures from the thinned `grid` until none is left, thinning the stubs they
+/// leave at the junctions; the graph of what remains.
+fn without_ligatures(
+    grid: &mut [bool],
+    anchors: &mut [bool],
+    inside: &[bool],
+    ft: &FeatureTransform,
+    (w, h): (usize, usize),
+    p: &ModelParams,
+) -> Graph {
+    let mut graph = graph::build(grid, w, h);
     loop {
         let removed = paths::remove_ligatures(
-            &mut grid,
-            &mut anchors,
-            &inside,
-            &ft,
+            grid,
+            anchors,
+            inside,
+            ft,
             &graph,
-            p.ligature_ratio,
-            p.ligature_area,
-            p.ligature_share,
+            paths::LigatureTest {
+                ratio: p.ligature_ratio,
+                area: p.ligature_area,
+                share: p.ligature_share,
+            },
         );
         if removed == 0 {
-            break;
+            return graph;
         }
         // Stubs left at the junctions are spurs now: thinning eats them.
-        prune::thin(&mut grid, w, h, &ft, prune::Keep::Anchors(&anchors));
-        graph = graph::build(&grid, w, h);
+        prune::thin(grid, w, h, ft, prune::Keep::Anchors(anchors));
+        graph = graph::build(grid, w, h);
     }
-    let all = paths::enumerate(&graph, MAX_ROUTES);
+}
+
+/// The kept endpoint-to-endpoint paths of the pruned skeleton, main first, each directed.
+fn chosen_routes(graph: &Graph, what: &str) -> Result<Vec<Route>> {
+    let all = paths::enumerate(graph, MAX_ROUTES);
     if all.is_empty() {
         return Err(shape_err(
             what,
@@ -318,23 +366,8 @@ pub fn skeletonize(mask: &GrayImage, what: &str, p: &ModelParams) -> Result<Skel
             ),
         ));
     }
-    let routes = paths::select(&graph, &all)
+    Ok(paths::select(graph, &all)
         .into_iter()
-        .map(|i| direct(&graph, &all[i]))
-        .collect();
-    Ok(Skeleton {
-        width: w,
-        height: h,
-        offset,
-        inside,
-        dce_convex: convex_idx.iter().map(|&i| borders.outer[i]).collect(),
-        dce_vertices: evolved.vertices.iter().map(|&i| borders.outer[i]).collect(),
-        borders,
-        ft,
-        raw,
-        grid,
-        graph,
-        routes,
-        notes,
-    })
+        .map(|i| direct(graph, &all[i]))
+        .collect())
 }

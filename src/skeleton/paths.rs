@@ -148,20 +148,15 @@ fn added_area(
 /// branch, that branch is prolonged along its own direction to the contour, so every path
 /// still starts and ends on the contour. Two end points always remain, and a junction is
 /// never reduced to a single terminal branch (its two last branches stay as one path).
-#[allow(clippy::too_many_arguments)] // the ligature test's three thresholds, kept apart
 pub fn remove_ligatures(
     grid: &mut [bool],
     anchors: &mut [bool],
     inside: &[bool],
     ft: &FeatureTransform,
     graph: &Graph,
-    ratio: f64,
-    area: f64,
-    share: f64,
+    test: LigatureTest,
 ) -> usize {
     let w = graph.w;
-    let shape_area = inside.iter().filter(|&&b| b).count() as f64;
-    let lengths: Vec<f64> = graph.branches.iter().map(|b| b.length(w)).collect();
     let radius: Vec<f64> = graph
         .nodes
         .iter()
@@ -172,6 +167,58 @@ pub fn remove_ligatures(
                 .fold(0.0, f64::max)
         })
         .collect();
+    let mut cut = Cuts {
+        deg: (0..graph.nodes.len()).map(|n| graph.degree(n)).collect(),
+        branch_gone: vec![false; graph.branches.len()],
+        node_gone: vec![false; graph.nodes.len()],
+        ends: graph.ends().len(),
+        touched: Vec::new(),
+    };
+    let mut removed = 0;
+    for (_, j, b, t) in &ligatures(graph, inside, ft, &radius, test) {
+        if cut.allows(graph, *j, *b, t) {
+            cut.remove(grid, anchors, graph, *j, t);
+            removed += 1;
+        }
+    }
+    for &j in &cut.touched {
+        if cut.deg[j] != 1 || cut.node_gone[j] {
+            continue;
+        }
+        let rest = (0..graph.branches.len())
+            .find(|&e| cut.live_at(graph, e, j))
+            .expect("one branch remains");
+        if let Some(tip) = prolong(grid, inside, &graph.branches[rest], j, radius[j], w) {
+            anchors[tip] = true;
+        }
+    }
+    removed
+}
+
+/// The ligature test's three thresholds (`model.ligature_ratio`, `ligature_area`,
+/// `ligature_share`; see [`remove_ligatures`]).
+#[derive(Debug, Clone, Copy)]
+pub struct LigatureTest {
+    /// A subtree shallower than this times its junction's radius is shallow.
+    pub ratio: f64,
+    /// A shallow subtree adding fewer than this times the radius squared pixels goes.
+    pub area: f64,
+    /// Any subtree adding less than this share of the shape's area goes.
+    pub share: f64,
+}
+
+/// Every subtree hanging off a junction that fails to add enough area (see
+/// [`remove_ligatures`]), as `(depth / junction radius, junction, branch, subtree)`, the
+/// smallest ratios first.
+fn ligatures(
+    graph: &Graph,
+    inside: &[bool],
+    ft: &FeatureTransform,
+    radius: &[f64],
+    test: LigatureTest,
+) -> Vec<(f64, usize, usize, Subtree)> {
+    let shape_area = inside.iter().filter(|&&b| b).count() as f64;
+    let lengths: Vec<f64> = graph.branches.iter().map(|b| b.length(graph.w)).collect();
     let mut cands: Vec<(f64, usize, usize, Subtree)> = Vec::new();
     for (j, node) in graph.nodes.iter().enumerate() {
         if node.kind != NodeKind::Junction {
@@ -183,10 +230,10 @@ pub fn remove_ligatures(
             }
             if let Some(t) = subtree(graph, &lengths, j, b)
                 && {
-                    let by_share = share * shape_area;
-                    let shallow = t.depth < ratio * radius[j];
+                    let by_share = test.share * shape_area;
+                    let shallow = t.depth < test.ratio * radius[j];
                     let by_radius = if shallow {
-                        area * radius[j].powi(2)
+                        test.area * radius[j].powi(2)
                     } else {
                         0.0
                     };
@@ -199,44 +246,73 @@ pub fn remove_ligatures(
         }
     }
     cands.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-    let mut deg: Vec<usize> = (0..graph.nodes.len()).map(|n| graph.degree(n)).collect();
-    let mut branch_gone = vec![false; graph.branches.len()];
-    let mut node_gone = vec![false; graph.nodes.len()];
-    let mut ends = graph.ends().len();
-    let mut touched = Vec::new();
-    let mut removed = 0;
-    for (_, j, b, t) in &cands {
-        let (j, b) = (*j, *b);
-        if branch_gone[b] || node_gone[j] {
-            continue;
-        }
-        // End points lost: live ones in the subtree, and junctions inside it that were to
-        // become end points by prolongation.
-        let lost = t.ends.iter().filter(|&&e| !node_gone[e]).count()
+    cands
+}
+
+/// What one round of ligature removal has cut so far.
+struct Cuts {
+    /// Each node's number of live branch ends.
+    deg: Vec<usize>,
+    branch_gone: Vec<bool>,
+    node_gone: Vec<bool>,
+    /// Live end points, junctions to be prolonged into end points included.
+    ends: usize,
+    /// Junctions that lost a subtree.
+    touched: Vec<usize>,
+}
+
+impl Cuts {
+    /// Branch `e` is live and meets node `j`.
+    fn live_at(&self, graph: &Graph, e: usize, j: usize) -> bool {
+        !self.branch_gone[e] && (graph.branches[e].a == j || graph.branches[e].b == j)
+    }
+
+    /// End points subtree `t` would take: its live ones, and the junctions inside it that
+    /// were to become end points by prolongation.
+    fn lost(&self, t: &Subtree) -> usize {
+        t.ends.iter().filter(|&&e| !self.node_gone[e]).count()
             + t.nodes
                 .iter()
-                .filter(|&&n| !node_gone[n] && deg[n] == 1 && touched.contains(&n))
-                .count();
-        let new_deg = deg[j] - 1;
+                .filter(|&&n| !self.node_gone[n] && self.deg[n] == 1 && self.touched.contains(&n))
+                .count()
+    }
+
+    /// Whether subtree `t` (branch `b` off junction `j`) may go: it is still there, `j`
+    /// keeps a branch that does not end the skeleton alone, and two end points remain.
+    fn allows(&self, graph: &Graph, j: usize, b: usize, t: &Subtree) -> bool {
+        if self.branch_gone[b] || self.node_gone[j] {
+            return false;
+        }
+        let new_deg = self.deg[j] - 1;
         if new_deg == 0 {
-            continue;
+            return false;
         }
         if new_deg == 1 {
-            let rest = (0..graph.branches.len()).find(|&e| {
-                e != b && !branch_gone[e] && (graph.branches[e].a == j || graph.branches[e].b == j)
-            });
+            let rest = (0..graph.branches.len()).find(|&e| e != b && self.live_at(graph, e, j));
             let terminal =
                 rest.is_some_and(|e| graph.nodes[graph.branches[e].other(j)].kind == NodeKind::End);
             if terminal {
-                continue;
+                return false;
             }
         }
-        if ends + usize::from(new_deg == 1) < lost + 2 {
-            continue;
-        }
+        self.ends + usize::from(new_deg == 1) >= self.lost(t) + 2
+    }
+
+    /// Erases subtree `t` off junction `j` from `grid` and `anchors` (the junction's own
+    /// pixels stay).
+    fn remove(
+        &mut self,
+        grid: &mut [bool],
+        anchors: &mut [bool],
+        graph: &Graph,
+        j: usize,
+        t: &Subtree,
+    ) {
+        let lost = self.lost(t);
+        let new_deg = self.deg[j] - 1;
         let keep = &graph.nodes[j].pixels;
         for &e in &t.branches {
-            branch_gone[e] = true;
+            self.branch_gone[e] = true;
             for &p in &graph.branches[e].pixels {
                 if !keep.contains(&p) {
                     grid[p] = false;
@@ -245,30 +321,17 @@ pub fn remove_ligatures(
             }
         }
         for &n in &t.nodes {
-            node_gone[n] = true;
+            self.node_gone[n] = true;
             for &p in &graph.nodes[n].pixels {
                 grid[p] = false;
                 anchors[p] = false;
             }
         }
-        // A junction left with one branch becomes an end point (it is prolonged below).
-        ends = ends + usize::from(new_deg == 1) - lost;
-        deg[j] = new_deg;
-        touched.push(j);
-        removed += 1;
+        // A junction left with one branch becomes an end point (it is prolonged after).
+        self.ends = self.ends + usize::from(new_deg == 1) - lost;
+        self.deg[j] = new_deg;
+        self.touched.push(j);
     }
-    for j in touched {
-        if deg[j] != 1 || node_gone[j] {
-            continue;
-        }
-        let rest = (0..graph.branches.len())
-            .find(|&e| !branch_gone[e] && (graph.branches[e].a == j || graph.branches[e].b == j))
-            .expect("one branch remains");
-        if let Some(tip) = prolong(grid, inside, &graph.branches[rest], j, radius[j], w) {
-            anchors[tip] = true;
-        }
-    }
-    removed
 }
 
 /// Draws the prolongation of `branch` beyond its end at node `j` until it leaves the shape;
