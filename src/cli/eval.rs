@@ -75,34 +75,8 @@ impl From<Edges> for eval::EdgeSource {
 /// Runs the evaluation, prints the table, writes the results, checks the floor.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let params = args.config.load()?;
-    let mut dataset = Dataset::open(&args.dataset)
-        .with_context(|| format!("reading the dataset at {}", args.dataset.display()))?;
-    if let Some(dir) = &args.models {
-        dataset.models_dir = dir.clone();
-    }
-    for f in &dataset.stray_outlines {
-        tracing::warn!(
-            "{}: outline file of no image, left out of the boundary measure",
-            f.display()
-        );
-    }
-    for s in &dataset.set_aside {
-        tracing::warn!("{}: set aside, not evaluated: {}", s.image, s.error);
-    }
-    if let Some(n) = args.images_per_class {
-        if n == 0 {
-            bail!("--images-per-class must be at least 1");
-        }
-        dataset.truncate_per_class(n);
-    }
-    let classes = if args.classes.is_empty() {
-        Class::ALL.to_vec()
-    } else {
-        args.classes
-            .iter()
-            .map(|c| Class::parse(c))
-            .collect::<Result<Vec<_>, _>>()?
-    };
+    let dataset = open_dataset(&args)?;
+    let classes = classes(&args)?;
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
@@ -139,9 +113,76 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         let text = serde_json::to_string_pretty(&report)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
-    // (what, its value if measured, the floor asked)
-    let m = &report.mean;
-    let floors: Vec<(&str, Option<f64>, f64)> = [
+    let floors = floors(&args, &report.mean);
+    let printed = (|| -> anyhow::Result<()> {
+        out!("{}", report.table());
+        outln!("wall time {wall:.1} s with {jobs} job(s)");
+        if let Some(path) = &args.out {
+            outln!("wrote {}", path.display());
+        }
+        for (what, got, floor) in &floors {
+            if let Some(got) = got.filter(|g| g >= floor) {
+                outln!("{what} {got:.3} >= floor {floor:.3}");
+            }
+        }
+        Ok(())
+    })();
+    check_floors(&floors)?;
+    if args.strict && !report.skipped.is_empty() {
+        bail!(
+            "{} image(s) could not be evaluated (--strict), the first {}: {}",
+            report.skipped.len(),
+            report.skipped[0].image,
+            report.skipped[0].error
+        );
+    }
+    printed
+}
+
+/// The dataset, its models folder as asked, cut to `--images-per-class`; what was set
+/// aside while reading it is logged.
+fn open_dataset(args: &EvalArgs) -> anyhow::Result<Dataset> {
+    let mut dataset = Dataset::open(&args.dataset)
+        .with_context(|| format!("reading the dataset at {}", args.dataset.display()))?;
+    if let Some(dir) = &args.models {
+        dataset.models_dir = dir.clone();
+    }
+    for f in &dataset.stray_outlines {
+        tracing::warn!(
+            "{}: outline file of no image, left out of the boundary measure",
+            f.display()
+        );
+    }
+    for s in &dataset.set_aside {
+        tracing::warn!("{}: set aside, not evaluated: {}", s.image, s.error);
+    }
+    if let Some(n) = args.images_per_class {
+        if n == 0 {
+            bail!("--images-per-class must be at least 1");
+        }
+        dataset.truncate_per_class(n);
+    }
+    Ok(dataset)
+}
+
+/// The classes whose models run: `--classes`, or all five.
+fn classes(args: &EvalArgs) -> anyhow::Result<Vec<Class>> {
+    if args.classes.is_empty() {
+        return Ok(Class::ALL.to_vec());
+    }
+    Ok(args
+        .classes
+        .iter()
+        .map(|c| Class::parse(c))
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
+/// A floor asked for: what, its value if measured, the floor.
+type Floor = (&'static str, Option<f64>, f64);
+
+/// The floors asked for on the command line, with the values measured.
+fn floors(args: &EvalArgs, m: &eval::report::MeanRow) -> Vec<Floor> {
+    [
         ("mean DR@0.4 FPPI", Some(m.dr_at_0_4_fppi), args.min_mean_dr),
         (
             "mean boundary precision",
@@ -156,42 +197,25 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     ]
     .into_iter()
     .filter_map(|(what, got, floor)| floor.map(|f| (what, got, f)))
-    .collect();
-    let below = floors
+    .collect()
+}
+
+/// An error naming the first floor not reached (or not measured).
+fn check_floors(floors: &[Floor]) -> anyhow::Result<()> {
+    let Some((what, got, floor)) = floors
         .iter()
-        .find(|(_, got, floor)| got.is_none_or(|g| g < *floor));
-    let printed = (|| -> anyhow::Result<()> {
-        out!("{}", report.table());
-        outln!("wall time {wall:.1} s with {jobs} job(s)");
-        if let Some(path) = &args.out {
-            outln!("wrote {}", path.display());
-        }
-        for (what, got, floor) in &floors {
-            if let Some(got) = got.filter(|g| g >= floor) {
-                outln!("{what} {got:.3} >= floor {floor:.3}");
-            }
-        }
-        Ok(())
-    })();
-    if let Some((what, got, floor)) = below {
-        match got {
-            Some(got) => bail!(
-                "{what} is {got:.3}, below the required {floor:.3} (the floor in \
-                 tests/ethz_floor.json)"
-            ),
-            None => bail!(
-                "{what}: no correct detection had an outline to measure, against the required \
-                 {floor:.3}"
-            ),
-        }
+        .find(|(_, got, floor)| got.is_none_or(|g| g < *floor))
+    else {
+        return Ok(());
+    };
+    match got {
+        Some(got) => bail!(
+            "{what} is {got:.3}, below the required {floor:.3} (the floor in \
+             tests/ethz_floor.json)"
+        ),
+        None => bail!(
+            "{what}: no correct detection had an outline to measure, against the required \
+             {floor:.3}"
+        ),
     }
-    if args.strict && !report.skipped.is_empty() {
-        bail!(
-            "{} image(s) could not be evaluated (--strict), the first {}: {}",
-            report.skipped.len(),
-            report.skipped[0].image,
-            report.skipped[0].error
-        );
-    }
-    printed
 }
