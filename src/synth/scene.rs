@@ -226,7 +226,7 @@ pub fn render_shapes(spec: &SceneSpec, shapes: &[Shape]) -> Result<Scene> {
     let mut outlines = Vec::new();
     let mut visible_maps = Vec::new();
     for (placement, shape) in spec.objects.iter().zip(shapes) {
-        let (mask, visible) = draw_object(&mut canvas, w, h, &bg, placement, shape, spec, &mut rng);
+        let (mask, visible) = draw_object(&mut canvas, &bg, placement, shape, spec, &mut rng);
         outlines.push(outline_of(&mask));
         masks.push(mask);
         visible_maps.push(visible);
@@ -244,6 +244,26 @@ pub fn render_shapes(spec: &SceneSpec, shapes: &[Shape]) -> Result<Scene> {
         }
     }
 
+    let image = photograph(&canvas, spec, &mut rng)?;
+    let objects = truths(spec, &masks, &outlines, &visible_maps, &occluders);
+
+    Ok(Scene {
+        image,
+        masks,
+        outlines,
+        truth: Truth {
+            width: w,
+            height: h,
+            seed: spec.seed,
+            objects,
+        },
+    })
+}
+
+/// The canvas as the camera sees it: rounded to gray levels, blurred by `blur_sigma`, with
+/// pixel noise of `noise_sigma` (drawn from `rng`).
+fn photograph(canvas: &[f64], spec: &SceneSpec, rng: &mut ChaCha8Rng) -> Result<GrayImage> {
+    let (w, h) = (spec.width, spec.height);
     let mut image = GrayImage::from_fn(w, h, |x, y| {
         Luma([canvas[(y * w + x) as usize].round().clamp(0.0, 255.0) as u8])
     });
@@ -254,16 +274,27 @@ pub fn render_shapes(spec: &SceneSpec, shapes: &[Shape]) -> Result<Scene> {
         let normal = Normal::new(0.0, spec.noise_sigma)
             .map_err(|e| Error::input("noise_sigma", e.to_string()))?;
         for p in image.pixels_mut() {
-            let v = p.0[0] as f64 + normal.sample(&mut rng);
+            let v = p.0[0] as f64 + normal.sample(rng);
             p.0[0] = v.round().clamp(0.0, 255.0) as u8;
         }
     }
+    Ok(image)
+}
 
-    let objects = spec
-        .objects
+/// Each object's truth: its placement, its mask's box, and how many of its outline pixels
+/// are drawn and how many are visible (outside the faded arc and every occluder).
+fn truths(
+    spec: &SceneSpec,
+    masks: &[GrayImage],
+    outlines: &[GrayImage],
+    visible_maps: &[Vec<bool>],
+    occluders: &[[u32; 4]],
+) -> Vec<ObjectTruth> {
+    let w = spec.width;
+    spec.objects
         .iter()
-        .zip(&masks)
-        .zip(outlines.iter().zip(&visible_maps))
+        .zip(masks)
+        .zip(outlines.iter().zip(visible_maps))
         .map(|((p, mask), (outline, visible))| {
             let outline_pixels = outline.pixels().filter(|v| v.0[0] > 0).count();
             let visible_outline_pixels = outline
@@ -286,34 +317,20 @@ pub fn render_shapes(spec: &SceneSpec, shapes: &[Shape]) -> Result<Scene> {
                 visible_outline_pixels,
             }
         })
-        .collect();
-
-    Ok(Scene {
-        image,
-        masks,
-        outlines,
-        truth: Truth {
-            width: w,
-            height: h,
-            seed: spec.seed,
-            objects,
-        },
-    })
+        .collect()
 }
 
 /// Draws one object with anti-aliased edges (3x3 supersampling). Returns its mask (pixel
 /// centers inside) and, per pixel, whether its edge is visible (outside the faded arc).
-#[allow(clippy::too_many_arguments)]
 fn draw_object(
     canvas: &mut [f64],
-    w: u32,
-    h: u32,
     bg: &Background,
     p: &Placement,
     shape: &Shape,
     spec: &SceneSpec,
     rng: &mut ChaCha8Rng,
 ) -> (GrayImage, Vec<bool>) {
+    let (w, h) = (spec.width, spec.height);
     let local_bg = bg.at(p.center[0], p.center[1]);
     let contrast = rng.random_range(55.0..90.0);
     let level = if local_bg > 128.0 {
@@ -323,10 +340,55 @@ fn draw_object(
     };
     let shade = rng.random_range(-0.15..0.15) * contrast; // gentle shading across the object
     let reach = p.height * 0.8;
-    let x0 = ((p.center[0] - reach).floor().max(0.0)) as u32;
-    let y0 = ((p.center[1] - reach).floor().max(0.0)) as u32;
-    let x1 = ((p.center[0] + reach).ceil().min(w as f64 - 1.0)).max(0.0) as u32;
-    let y1 = ((p.center[1] + reach).ceil().min(h as f64 - 1.0)).max(0.0) as u32;
+    let window = [
+        ((p.center[0] - reach).floor().max(0.0)) as u32,
+        ((p.center[1] - reach).floor().max(0.0)) as u32,
+        ((p.center[0] + reach).ceil().min(w as f64 - 1.0)).max(0.0) as u32,
+        ((p.center[1] + reach).ceil().min(h as f64 - 1.0)).max(0.0) as u32,
+    ];
+    let (mask, cover) = coverage(p, shape, w, h, window);
+    let arc = FadedArc::new(p, &mask, spec.outline_gap, rng);
+    // Along the faded arc the outline is lost the way it is in a photograph: the ground
+    // behind the object takes the object's own tone, easing back to the ground's over
+    // `band` pixels outside it, so no edge is drawn where the outline was (and none of the
+    // fade's own: its ramps are gentle).
+    let near_object = (arc.gap > 0.0)
+        .then(|| imageproc::distance_transform::euclidean_squared_distance_transform(&mask));
+    let band = (0.25 * p.height).max(8.0);
+    let mut visible = vec![true; (w * h) as usize];
+    let [x0, y0, x1, y1] = window;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let (xf, yf) = (x as f64, y as f64);
+            let i = (y * w + x) as usize;
+            let value = level + shade * to_unit(p, xf, yf)[0] * 2.0;
+            if let Some(dt) = &near_object {
+                let d = dt.get_pixel(x, y).0[0].sqrt();
+                let a = arc.along(xf, yf);
+                let fade = a * (1.0 - smoothstep(d / band));
+                if fade > 0.0 {
+                    canvas[i] = canvas[i] * (1.0 - fade) + value * fade;
+                }
+                visible[i] = a < 0.5;
+            }
+            let c = cover[i];
+            if c > 0.0 {
+                canvas[i] = canvas[i] * (1.0 - c) + value * c;
+            }
+        }
+    }
+    (mask, visible)
+}
+
+/// The object's mask (pixel centers inside) and each pixel's covered share (3x3
+/// supersampling), over the `[x0, y0, x1, y1]` window (inclusive) of a `w x h` frame.
+fn coverage(
+    p: &Placement,
+    shape: &Shape,
+    w: u32,
+    h: u32,
+    [x0, y0, x1, y1]: [u32; 4],
+) -> (GrayImage, Vec<f64>) {
     let mut mask = GrayImage::new(w, h);
     let mut cover = vec![0.0f64; (w * h) as usize];
     for y in y0..=y1 {
@@ -345,71 +407,67 @@ fn draw_object(
             }
         }
     }
-    // The faded arc: seen from the object's center, the directions from `gap_start` on
-    // that hold the `outline_gap` share of the border pixels; `along` is 1 inside it, 0
-    // outside, easing over `RAMP` radians about each end (0.5 at the ends).
+    (mask, cover)
+}
+
+/// The faded arc of an outline: seen from the object's center, the directions from `start`
+/// on that hold the `outline_gap` share of the border pixels (`gap` radians wide).
+struct FadedArc {
+    center: [f64; 2],
+    start: f64,
+    gap: f64,
+}
+
+impl FadedArc {
+    /// Radians over which [`FadedArc::along`] eases about each end of the arc.
     const RAMP: f64 = 0.25;
-    let tau = std::f64::consts::TAU;
-    let gap_start = rng.random_range(0.0..tau);
-    let angle_of =
-        |x: f64, y: f64| ((y - p.center[1]).atan2(x - p.center[0]) - gap_start).rem_euclid(tau);
-    let gap = if spec.outline_gap > 0.0 {
-        let mut border: Vec<f64> = outline_of(&mask)
-            .enumerate_pixels()
-            .filter(|(_, _, v)| v.0[0] > 0)
-            .map(|(x, y, _)| angle_of(x as f64, y as f64))
-            .collect();
-        border.sort_by(f64::total_cmp);
-        let k = (spec.outline_gap.min(1.0) * border.len() as f64).round() as usize;
-        match k {
-            0 => 0.0,
-            k if k >= border.len() => tau,
-            k => 0.5 * (border[k - 1] + border[k]),
+
+    /// The arc holding the `share` of `mask`'s border pixels, from a random direction on.
+    fn new(p: &Placement, mask: &GrayImage, share: f64, rng: &mut ChaCha8Rng) -> Self {
+        let tau = std::f64::consts::TAU;
+        let mut arc = FadedArc {
+            center: p.center,
+            start: rng.random_range(0.0..tau),
+            gap: 0.0,
+        };
+        if share > 0.0 {
+            let mut border: Vec<f64> = outline_of(mask)
+                .enumerate_pixels()
+                .filter(|(_, _, v)| v.0[0] > 0)
+                .map(|(x, y, _)| arc.angle(x as f64, y as f64))
+                .collect();
+            border.sort_by(f64::total_cmp);
+            let k = (share.min(1.0) * border.len() as f64).round() as usize;
+            arc.gap = match k {
+                0 => 0.0,
+                k if k >= border.len() => tau,
+                k => 0.5 * (border[k - 1] + border[k]),
+            };
         }
-    } else {
-        0.0
-    };
-    let along = |x: f64, y: f64| -> f64 {
-        if gap <= 0.0 {
-            return 0.0;
-        }
-        // Signed angle into the arc (negative before its start or past its end).
-        let u = (angle_of(x, y) + RAMP).rem_euclid(tau) - RAMP;
-        let d = u.min(gap - u);
-        if d <= -RAMP {
-            return 0.0;
-        }
-        smoothstep(0.5 + d / (2.0 * RAMP))
-    };
-    // Along the faded arc the outline is lost the way it is in a photograph: the ground
-    // behind the object takes the object's own tone, easing back to the ground's over
-    // `band` pixels outside it, so no edge is drawn where the outline was (and none of the
-    // fade's own: its ramps are gentle).
-    let near_object = (gap > 0.0)
-        .then(|| imageproc::distance_transform::euclidean_squared_distance_transform(&mask));
-    let band = (0.25 * p.height).max(8.0);
-    let mut visible = vec![true; (w * h) as usize];
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let (xf, yf) = (x as f64, y as f64);
-            let i = (y * w + x) as usize;
-            let value = level + shade * to_unit(p, xf, yf)[0] * 2.0;
-            if let Some(dt) = &near_object {
-                let d = dt.get_pixel(x, y).0[0].sqrt();
-                let a = along(xf, yf);
-                let fade = a * (1.0 - smoothstep(d / band));
-                if fade > 0.0 {
-                    canvas[i] = canvas[i] * (1.0 - fade) + value * fade;
-                }
-                visible[i] = a < 0.5;
-            }
-            let c = cover[i];
-            if c > 0.0 {
-                canvas[i] = canvas[i] * (1.0 - c) + value * c;
-            }
-        }
+        arc
     }
-    (mask, visible)
+
+    /// The direction of `(x, y)` from the center, measured from the arc's start.
+    fn angle(&self, x: f64, y: f64) -> f64 {
+        ((y - self.center[1]).atan2(x - self.center[0]) - self.start)
+            .rem_euclid(std::f64::consts::TAU)
+    }
+
+    /// 1 inside the arc, 0 outside, easing over [`FadedArc::RAMP`] about each end (0.5 at
+    /// the ends).
+    fn along(&self, x: f64, y: f64) -> f64 {
+        if self.gap <= 0.0 {
+            return 0.0;
+        }
+        let ramp = Self::RAMP;
+        // Signed angle into the arc (negative before its start or past its end).
+        let u = (self.angle(x, y) + ramp).rem_euclid(std::f64::consts::TAU) - ramp;
+        let d = u.min(self.gap - u);
+        if d <= -ramp {
+            return 0.0;
+        }
+        smoothstep(0.5 + d / (2.0 * ramp))
+    }
 }
 
 /// `3u² − 2u³` on `u` clamped to 0..1.
