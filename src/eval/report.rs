@@ -257,6 +257,7 @@ fn evaluate_class(
     class: Class,
     cache: &mut ImageCache<'_>,
 ) -> Result<(ClassReport, Vec<DetectionRecord>)> {
+    // Each image's boxes of this class (none for the other classes' images).
     let truth: Vec<Vec<Box4>> = dataset
         .images
         .iter()
@@ -286,24 +287,8 @@ fn evaluate_class(
     let mut records = Vec::with_capacity(found.len());
     for (k, (image, d)) in found.iter().enumerate() {
         let gt = &truth[*image];
-        let outline: Option<(Vec<[i64; 2]>, f64)> = match strict.matched[k] {
-            Some(g) => cache.outlines(dataset, *image).per_box[g]
-                .as_ref()
-                .map(|o| {
-                    let pixels = o.pixels.iter().map(|p| [p[0] as i64, p[1] as i64]);
-                    (pixels.collect(), boundary_tolerance(&gt[g]))
-                }),
-            None => None,
-        };
-        let (boundary, front_end_recall) = match outline {
-            Some((outline, tol)) => {
-                let contour = rasterise(&d.segments);
-                let all = cache.segments(dataset, *image)?;
-                (
-                    Some(boundary_score(&contour, &outline, tol)),
-                    Some(boundary_score(all, &outline, tol).recall),
-                )
-            }
+        let (boundary, front_end_recall) = match strict.matched[k] {
+            Some(g) => boundary_of(dataset, cache, *image, &gt[g], g, d)?,
             None => (None, None),
         };
         records.push(DetectionRecord {
@@ -340,6 +325,34 @@ fn evaluate_class(
         ms_p95,
     };
     Ok((report, records))
+}
+
+/// The boundary precision / recall of correct detection `d` (matched to box `g`, `bbox`, of
+/// `image`) against that instance's ground-truth outline, and the recall all of the image's
+/// segments reach on it; none when the instance has no outline.
+fn boundary_of(
+    dataset: &Dataset,
+    cache: &mut ImageCache<'_>,
+    image: usize,
+    bbox: &Box4,
+    g: usize,
+    d: &crate::grouping::Detection,
+) -> Result<(Option<BoundaryScore>, Option<f64>)> {
+    let Some(o) = cache.outlines(dataset, image).per_box[g].as_ref() else {
+        return Ok((None, None));
+    };
+    let outline: Vec<[i64; 2]> = o
+        .pixels
+        .iter()
+        .map(|p| [p[0] as i64, p[1] as i64])
+        .collect();
+    let tol = boundary_tolerance(bbox);
+    let contour = rasterise(&d.segments);
+    let all = cache.segments(dataset, image)?;
+    Ok((
+        Some(boundary_score(&contour, &outline, tol)),
+        Some(boundary_score(all, &outline, tol).recall),
+    ))
 }
 
 fn opt(v: Option<f64>) -> String {
