@@ -58,6 +58,11 @@ impl Checker {
         });
     }
 
+    /// `0 <= value <= 1`: a share, a quantile or a weight.
+    fn share(&mut self, key: &str, value: f64) {
+        self.within(key, value, 0.0, 1.0);
+    }
+
     /// `value >= min` for counts.
     fn at_least(&mut self, key: &str, value: usize, min: usize) {
         self.check(key, value >= min, || {
@@ -90,26 +95,11 @@ impl EdgeParams {
                 );
             }
         }
-        c.within(
-            "edges.edge_map_threshold",
-            e.edge_map_threshold as f64,
-            0.0,
-            1.0,
-        );
-        c.within(
-            "edges.canny_high_quantile",
-            e.canny_high_quantile as f64,
-            0.0,
-            1.0,
-        );
-        c.within("edges.canny_low_ratio", e.canny_low_ratio as f64, 0.0, 1.0);
+        c.share("edges.edge_map_threshold", e.edge_map_threshold as f64);
+        c.share("edges.canny_high_quantile", e.canny_high_quantile as f64);
+        c.share("edges.canny_low_ratio", e.canny_low_ratio as f64);
         c.non_negative("edges.canny_min_high", e.canny_min_high as f64);
-        c.within(
-            "edges.edge_map_low_ratio",
-            e.edge_map_low_ratio as f64,
-            0.0,
-            1.0,
-        );
+        c.share("edges.edge_map_low_ratio", e.edge_map_low_ratio as f64);
         c.holds(
             "edges.max_side",
             e.max_side == 0 || e.max_side >= 32,
@@ -144,14 +134,9 @@ impl ModelParams {
         c.non_negative("model.dce_min_relevance", m.dce_min_relevance);
         c.non_negative("model.ligature_ratio", m.ligature_ratio);
         c.non_negative("model.ligature_area", m.ligature_area);
-        c.within("model.ligature_share", m.ligature_share, 0.0, 1.0);
-        c.within("model.hole_min_fraction", m.hole_min_fraction, 0.0, 1.0);
-        c.within(
-            "model.degenerate_disk_fraction",
-            m.degenerate_disk_fraction,
-            0.0,
-            1.0,
-        );
+        c.share("model.ligature_share", m.ligature_share);
+        c.share("model.hole_min_fraction", m.hole_min_fraction);
+        c.share("model.degenerate_disk_fraction", m.degenerate_disk_fraction);
         c.positive("model.outline_tolerance", m.outline_tolerance);
         c.positive("model.line_max_width", m.line_max_width);
         c.non_negative("model.join_gap", m.join_gap);
@@ -167,7 +152,7 @@ impl CenterParams {
         c.non_negative("centers.t_e", ce.t_e);
         c.non_negative("centers.epsilon_rel", ce.epsilon_rel);
         c.within("centers.max_wedge_deg", ce.max_wedge_deg, 0.0, 180.0);
-        c.within("centers.parallel_sin", ce.parallel_sin, 0.0, 1.0);
+        c.share("centers.parallel_sin", ce.parallel_sin);
         c.non_negative("centers.min_radius", ce.min_radius);
         c.positive("centers.index_cell", ce.index_cell);
     }
@@ -179,7 +164,7 @@ impl SmoothnessParams {
         let sm = self;
         c.positive("smoothness.sigma1", sm.sigma1);
         c.positive("smoothness.sigma2", sm.sigma2);
-        c.within("smoothness.eta", sm.eta, 0.0, 1.0);
+        c.share("smoothness.eta", sm.eta);
     }
 }
 
@@ -189,12 +174,12 @@ impl FilterParams {
         let f = self;
         c.at_least("filter.particles", f.particles, 1);
         c.at_least("filter.k", f.k, 1);
-        c.within("filter.alpha", f.alpha, 0.0, 1.0);
-        c.within("filter.resample_threshold", f.resample_threshold, 0.0, 1.0);
+        c.share("filter.alpha", f.alpha);
+        c.share("filter.resample_threshold", f.resample_threshold);
         c.positive("filter.motion_sigma_xy", f.motion_sigma_xy);
         c.positive("filter.motion_sigma_r", f.motion_sigma_r);
         c.positive("filter.sigma3", f.sigma3);
-        c.within("filter.miss_likelihood", f.miss_likelihood, 0.0, 1.0);
+        c.share("filter.miss_likelihood", f.miss_likelihood);
         c.within("filter.max_rotation_deg", f.max_rotation_deg, 0.0, 180.0);
     }
 }
@@ -218,10 +203,10 @@ impl DetectionParams {
             "must not be below detection.scale_min",
         );
         c.at_least("detection.max_detections", d.max_detections, 1);
-        c.within("detection.nms_iou", d.nms_iou, 0.0, 1.0);
-        c.within("detection.nms_containment", d.nms_containment, 0.0, 1.0);
-        c.within("detection.box_vote_ratio", d.box_vote_ratio, 0.0, 1.0);
-        c.within("detection.box_vote_iou", d.box_vote_iou, 0.0, 1.0);
+        c.share("detection.nms_iou", d.nms_iou);
+        c.share("detection.nms_containment", d.nms_containment);
+        c.share("detection.box_vote_ratio", d.box_vote_ratio);
+        c.share("detection.box_vote_iou", d.box_vote_iou);
         c.at_least("detection.starts", d.starts, 1);
         c.at_least("detection.walk_top", d.walk_top, 1);
         c.within("detection.refine_aspect", d.refine_aspect, 1.0, 2.0);
@@ -265,21 +250,16 @@ impl DetectionParams {
             0.0,
             90.0,
         );
-        c.within("detection.verify_weight", d.verify_weight, 0.0, 1.0);
+        c.share("detection.verify_weight", d.verify_weight);
         c.at_least("detection.outline_points", d.outline_points, 8);
         c.at_least("detection.parts", d.parts, 1);
-        c.within("detection.symmetry_weight", d.symmetry_weight, 0.0, 1.0);
-        c.within("detection.overshoot_weight", d.overshoot_weight, 0.0, 1.0);
+        c.share("detection.symmetry_weight", d.symmetry_weight);
+        c.share("detection.overshoot_weight", d.overshoot_weight);
         c.within("detection.region_power", d.region_power, 0.0, 4.0);
         c.positive("detection.region_ring", d.region_ring);
         c.non_negative("detection.clutter_power", d.clutter_power);
         c.within("detection.strength_gamma", d.strength_gamma, 0.0, 4.0);
-        c.within(
-            "detection.strength_reference",
-            d.strength_reference,
-            0.0,
-            1.0,
-        );
+        c.share("detection.strength_reference", d.strength_reference);
         c.holds(
             "detection.parts",
             d.parts <= d.outline_points,
@@ -303,19 +283,9 @@ impl DetectionParams {
         );
         c.positive("detection.contour_walk_tolerance", d.contour_walk_tolerance);
         c.positive("detection.contour_tolerance", d.contour_tolerance);
-        c.within("detection.contour_exclusive", d.contour_exclusive, 0.0, 1.0);
-        c.within(
-            "detection.contour_colour_drop",
-            d.contour_colour_drop,
-            0.0,
-            1.0,
-        );
-        c.within(
-            "detection.contour_colour_join",
-            d.contour_colour_join,
-            0.0,
-            1.0,
-        );
+        c.share("detection.contour_exclusive", d.contour_exclusive);
+        c.share("detection.contour_colour_drop", d.contour_colour_drop);
+        c.share("detection.contour_colour_join", d.contour_colour_join);
         c.positive(
             "detection.contour_colour_tolerance",
             d.contour_colour_tolerance,
@@ -324,7 +294,7 @@ impl DetectionParams {
         c.positive("detection.trace_step", d.trace_step);
         c.positive("detection.trace_support", d.trace_support);
         c.non_negative("detection.trace_prior", d.trace_prior);
-        c.within("detection.trace_colour", d.trace_colour, 0.0, 1.0);
+        c.share("detection.trace_colour", d.trace_colour);
         c.positive("detection.trace_colour_ratio", d.trace_colour_ratio);
         c.positive("detection.trace_colour_offset", d.trace_colour_offset);
     }
