@@ -149,12 +149,7 @@ pub fn replay_observed(
     let found = survey(&files)?;
     let image_topics = messages::select_image_topics(&found, &options.topics, &options.input)?;
     let result_topics = messages::result_topics(&image_topics, &options.node);
-    let mut writer = BagWriter::create(&options.output, options.layout)?;
-    let mut result_channels = Vec::new();
-    for t in &result_topics {
-        let [c, m] = messages::result_channels(t);
-        result_channels.push([writer.channel(&c)?, writer.channel(&m)?]);
-    }
+    let (mut writer, result_channels) = open_output(options, &result_topics)?;
     let reader = BagReader::new(files)?;
     let total_bytes = reader.total_bytes();
     let observed = observer.is_some();
@@ -164,21 +159,7 @@ pub fn replay_observed(
     let (job_tx, job_rx) = sync_channel::<Job>(jobs * QUEUE_PER_JOB);
     let job_rx = Mutex::new(job_rx);
     let position = std::sync::atomic::AtomicU64::new(0);
-    let mut summary = ReplaySummary {
-        recorded: Recorded {
-            mcap: PathBuf::new(),
-            directory: None,
-            message_count: 0,
-        },
-        topics: result_topics.clone(),
-        frames: 0,
-        detections: 0,
-        passed_through: 0,
-        skipped: BTreeMap::new(),
-        problems: Vec::new(),
-        elapsed: Duration::ZERO,
-        interrupted: false,
-    };
+    let mut summary = ReplaySummary::nothing_yet(result_topics.clone());
     let outcome: Result<()> = std::thread::scope(|scope| {
         let job_rx = &job_rx;
         let settings = &options.frame;
@@ -225,6 +206,41 @@ pub fn replay_observed(
         frames: summary.frames,
     });
     Ok(summary)
+}
+
+/// The output bag, with the contour and marker channels of each result topic.
+fn open_output(
+    options: &ReplayOptions,
+    result_topics: &[messages::ResultTopics],
+) -> Result<(BagWriter, Vec<[u16; 2]>)> {
+    let mut writer = BagWriter::create(&options.output, options.layout)?;
+    let mut channels = Vec::new();
+    for t in result_topics {
+        let [c, m] = messages::result_channels(t);
+        channels.push([writer.channel(&c)?, writer.channel(&m)?]);
+    }
+    Ok((writer, channels))
+}
+
+impl ReplaySummary {
+    /// The summary of a replay onto `topics` before its first message.
+    fn nothing_yet(topics: Vec<messages::ResultTopics>) -> Self {
+        ReplaySummary {
+            recorded: Recorded {
+                mcap: PathBuf::new(),
+                directory: None,
+                message_count: 0,
+            },
+            topics,
+            frames: 0,
+            detections: 0,
+            passed_through: 0,
+            skipped: BTreeMap::new(),
+            problems: Vec::new(),
+            elapsed: Duration::ZERO,
+            interrupted: false,
+        }
+    }
 }
 
 /// A worker thread: runs the pipeline on each job's image until the queue closes, and sends
