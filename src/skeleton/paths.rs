@@ -176,8 +176,8 @@ pub fn remove_ligatures(
     };
     let mut removed = 0;
     for (_, j, b, t) in &ligatures(graph, inside, ft, &radius, test) {
-        if cut.allows(graph, *j, *b, t) {
-            cut.remove(grid, anchors, graph, *j, t);
+        if let Some(lost) = cut.allows(graph, *j, *b, t) {
+            cut.remove(grid, anchors, graph, *j, t, lost);
             removed += 1;
         }
     }
@@ -278,28 +278,30 @@ impl Cuts {
     }
 
     /// Whether subtree `t` (branch `b` off junction `j`) may go: it is still there, `j`
-    /// keeps a branch that does not end the skeleton alone, and two end points remain.
-    fn allows(&self, graph: &Graph, j: usize, b: usize, t: &Subtree) -> bool {
+    /// keeps a branch that does not end the skeleton alone, and two end points remain. If
+    /// so, the end points it takes ([`Cuts::lost`]).
+    fn allows(&self, graph: &Graph, j: usize, b: usize, t: &Subtree) -> Option<usize> {
         if self.branch_gone[b] || self.node_gone[j] {
-            return false;
+            return None;
         }
         let new_deg = self.deg[j] - 1;
         if new_deg == 0 {
-            return false;
+            return None;
         }
         if new_deg == 1 {
             let rest = (0..graph.branches.len()).find(|&e| e != b && self.live_at(graph, e, j));
             let terminal =
                 rest.is_some_and(|e| graph.nodes[graph.branches[e].other(j)].kind == NodeKind::End);
             if terminal {
-                return false;
+                return None;
             }
         }
-        self.ends + usize::from(new_deg == 1) >= self.lost(t) + 2
+        let lost = self.lost(t);
+        (self.ends + usize::from(new_deg == 1) >= lost + 2).then_some(lost)
     }
 
     /// Erases subtree `t` off junction `j` from `grid` and `anchors` (the junction's own
-    /// pixels stay).
+    /// pixels stay); it takes `lost` end points ([`Cuts::allows`]).
     fn remove(
         &mut self,
         grid: &mut [bool],
@@ -307,8 +309,8 @@ impl Cuts {
         graph: &Graph,
         j: usize,
         t: &Subtree,
+        lost: usize,
     ) {
-        let lost = self.lost(t);
         let new_deg = self.deg[j] - 1;
         let keep = &graph.nodes[j].pixels;
         for &e in &t.branches {
