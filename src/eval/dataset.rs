@@ -524,7 +524,7 @@ fn instance(gray: &GrayImage, is_on: impl Fn(u8) -> bool, source: String) -> Opt
     if x0 > x1 {
         return None;
     }
-    let pixels = crate::eval::thin::thin(&mask);
+    let pixels = crate::edges::thin::pixels(&mask);
     Some(Outline {
         source,
         bbox: [x0 as f64, y0 as f64, x1 as f64, y1 as f64],

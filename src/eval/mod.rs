@@ -16,7 +16,6 @@
 pub mod dataset;
 pub mod metrics;
 pub mod report;
-mod thin;
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
