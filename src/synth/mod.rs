@@ -1,6 +1,7 @@
 //! Synthetic scenes the whole test suite relies on: the project's own silhouettes placed into
 //! cluttered, noisy images, with the true outline, mask and bounding box.
 
+mod clutter;
 pub mod scene;
 pub mod shapes;
 
