@@ -15,6 +15,7 @@
 
 pub mod dataset;
 pub mod metrics;
+mod outlines;
 pub mod report;
 
 use std::sync::Mutex;
