@@ -35,6 +35,7 @@ pub fn thin(img: &mut GrayImage) {
     let mut candidates: Vec<usize> = (0..px.len())
         .filter(|&i| px[i] == 1 && touches_background(&px, i))
         .collect();
+    // Whether a pixel is or was a candidate (a removed one is background, never listed again).
     let mut listed = vec![false; px.len()];
     for &i in &candidates {
         listed[i] = true;
@@ -52,7 +53,6 @@ pub fn thin(img: &mut GrayImage) {
             );
             for &i in &remove {
                 px[i] = 0;
-                listed[i] = false;
             }
             changed |= !remove.is_empty();
             candidates.retain(|&i| px[i] == 1);
