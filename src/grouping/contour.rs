@@ -15,14 +15,14 @@
 //! along the outline; the segments along a mask's hole borders (a mug handle's inner side)
 //! follow. Where a line drawing stops short of closing the object (its free line
 //! ends: a giraffe's legs cut off), the contour is followed on along the image's segments
-//! (`follow`), and the box takes them in.
+//! ([`super::open_ends`]), and the box takes them in.
 
 use super::Detection;
 use super::detect::FrameData;
 use super::elastic::Bent;
+use super::open_ends::beyond_open_ends;
 use super::outline::Outline;
 use super::region::ColourModel;
-use super::support::SegmentGrid;
 use super::trace::{Trace, trace};
 use super::verify::{Verdict, bbox_of};
 use crate::filter::Walk;
@@ -113,56 +113,6 @@ fn by_colour(
         let least = join.max(drop);
         chosen.extend(near.into_iter().filter(|(_, _, p)| separation(p) >= least));
     }
-}
-
-/// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
-/// `used` that starts within `tol` of the current point, runs along `dir` (orientation
-/// within `sin_tol`) and reaches farthest along it, until none does or the contour has
-/// gone `reach` pixels along `dir`. The segments, in order.
-#[allow(clippy::too_many_arguments)]
-fn follow(
-    grid: &SegmentGrid<'_>,
-    segments: &[Segment],
-    q: [f64; 2],
-    dir: [f64; 2],
-    tol: f64,
-    sin_tol: f64,
-    reach: f64,
-    used: &[usize],
-) -> Vec<usize> {
-    let mut out: Vec<usize> = Vec::new();
-    let (mut p, mut gone) = (q, 0.0);
-    while gone < reach {
-        let mut best: Option<(f64, usize, [f64; 2])> = None;
-        grid.near(p, tol, |k| {
-            if used.contains(&k) || out.contains(&k) {
-                return;
-            }
-            let s = &segments[k];
-            let d = s.direction();
-            if (d[0] * dir[1] - d[1] * dir[0]).abs() > sin_tol {
-                return;
-            }
-            let along = |e: [f64; 2]| (e[0] - p[0]) * dir[0] + (e[1] - p[1]) * dir[1];
-            let (near, far) = if along(s.a) <= along(s.b) {
-                (s.a, s.b)
-            } else {
-                (s.b, s.a)
-            };
-            let gap = (near[0] - p[0]).hypot(near[1] - p[1]);
-            let ahead = along(far);
-            if gap <= tol && ahead > tol && best.is_none_or(|(b, _, _)| ahead > b) {
-                best = Some((ahead, k, far));
-            }
-        });
-        let Some((ahead, k, far)) = best else {
-            break;
-        };
-        out.push(k);
-        gone += ahead;
-        p = far;
-    }
-    out
 }
 
 /// The segments not in `taken` that lie along the placed curve `pts` (unit tangents
@@ -298,7 +248,15 @@ pub fn detection(
     };
     band.holes(model, verdict, bent.rigid.len(), &shifted, &mut chosen);
     let mut segments: Vec<Segment> = chosen.iter().map(|&(_, _, piece)| piece).collect();
-    let beyond = beyond_open_ends(fd, model, verdict, &band, &shifted, &chosen, p);
+    let beyond = beyond_open_ends(
+        fd,
+        model,
+        verdict,
+        (band.tau, band.sin_tol),
+        &shifted,
+        &chosen,
+        p,
+    );
     segments.extend(beyond.iter().map(|&s| fd.segments[s]));
     let bbox = detection_box(fd, d.bbox, bent.bbox, &segments, &beyond);
     Detection {
@@ -509,45 +467,6 @@ impl Band<'_> {
     }
 }
 
-/// Where the drawing cut the object off (its free line ends, each `shifted` with the bent
-/// outline), the contour goes on along the image's segments ([`follow`]) for up to
-/// `detection.open_end_reach` of the placed height: the segments, in order, none of
-/// `chosen` again.
-fn beyond_open_ends(
-    fd: &FrameData<'_>,
-    model: &ShapeModel,
-    verdict: &Verdict,
-    band: &Band<'_>,
-    shifted: &dyn Fn([f64; 2]) -> [f64; 2],
-    chosen: &[(usize, usize, Segment)],
-    p: &Params,
-) -> Vec<usize> {
-    let reach = p.detection.open_end_reach * verdict.placement.scale * model.height;
-    let mut beyond: Vec<usize> = Vec::new();
-    for [at, dir] in &model.open_ends {
-        // The end moves with the arc of the outline point nearest to it.
-        let q = shifted(verdict.placement.apply(*at));
-        let v = verdict.placement.apply_vec(*dir);
-        let l = v[0].hypot(v[1]).max(1e-12);
-        let used: Vec<usize> = chosen
-            .iter()
-            .map(|&(_, s, _)| s)
-            .chain(beyond.iter().copied())
-            .collect();
-        beyond.extend(follow(
-            fd.grid,
-            fd.segments,
-            q,
-            [v[0] / l, v[1] / l],
-            band.tau,
-            band.sin_tol,
-            reach,
-            &used,
-        ));
-    }
-    beyond
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -648,28 +567,5 @@ mod tests {
         far.extend(pieces().into_iter().take(1));
         exclusive(&mut far, &pts, 6.0, 0.25);
         assert_eq!(far.len(), 2);
-    }
-
-    #[test]
-    fn a_contour_is_followed_along_its_direction_only_and_within_reach() {
-        let segs = vec![
-            Segment::new([100.0, 52.0], [100.0, 90.0]), // continues the end at (100, 50)
-            Segment::new([101.0, 92.0], [103.0, 130.0]), // and on, slightly bent
-            Segment::new([100.0, 60.0], [140.0, 60.0]), // across: not followed
-            Segment::new([103.0, 133.0], [104.0, 170.0]), // beyond the reach
-            Segment::new([60.0, 40.0], [60.0, 80.0]),   // parallel but far
-        ];
-        let grid = SegmentGrid::new(&segs, 200, 200, 16.0);
-        let sin_tol = 30f64.to_radians().sin();
-        let from_end = |dir: [f64; 2], used: &[usize]| {
-            follow(&grid, &segs, [100.0, 50.0], dir, 4.0, sin_tol, 70.0, used)
-        };
-        assert_eq!(from_end([0.0, 1.0], &[]), vec![0, 1]);
-        // Already grouped segments are not taken again; nothing else starts there.
-        let got = from_end([0.0, 1.0], &[0]);
-        assert!(got.is_empty(), "{got:?}");
-        // Pointing the other way: nothing ahead.
-        let got = from_end([0.0, -1.0], &[]);
-        assert!(got.is_empty(), "{got:?}");
     }
 }

@@ -260,7 +260,7 @@ fn refine_best(
                 aspect: start.aspect * k,
                 ..start
             };
-            let r = verify::refine(grid, outline, pl, check, d.refine_rounds);
+            let r = super::refine::refine(grid, outline, pl, check, d.refine_rounds);
             if k == 1.0 || r.score > verdict.score {
                 *verdict = r;
             }

@@ -2,6 +2,7 @@
 //! cluttered, noisy images, with the true outline, mask and bounding box.
 
 mod clutter;
+mod object;
 pub mod scene;
 pub mod shapes;
 
