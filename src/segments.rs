@@ -91,6 +91,27 @@ impl Segment {
 /// projections of its extreme pixels onto its line. Segments shorter than `min_length` are
 /// dropped, then corners are completed ([`corners::snap`]). No edges, no
 /// segments.
+///
+/// A bright rectangle on a dark ground: Canny's edges, then one segment per side.
+///
+/// ```
+/// use contour_grouping::{Params, edges, segments};
+/// use image::{GrayImage, Luma};
+///
+/// let img = GrayImage::from_fn(120, 90, |x, y| {
+///     Luma([if (30..90).contains(&x) && (20..70).contains(&y) { 200 } else { 40 }])
+/// });
+/// let p = Params::default();
+/// let map = edges::from_image(&img, &p.edges)?;
+/// let segs = segments::fit(&map, &p.segments);
+/// assert_eq!(segs.len(), 4);
+/// // Each runs along a side: 60 or 50 pixels long, within a pixel or two.
+/// for s in &segs {
+///     let l = s.length();
+///     assert!((l - 60.0).abs() < 3.0 || (l - 50.0).abs() < 3.0, "{l}");
+/// }
+/// # Ok::<(), contour_grouping::Error>(())
+/// ```
 pub fn fit(edges: &EdgeMap, p: &SegmentParams) -> Vec<Segment> {
     let mut out = Vec::new();
     for chain in chains::link(edges, p.min_chain_pixels) {

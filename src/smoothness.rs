@@ -7,6 +7,18 @@ use crate::segments::Segment;
 
 /// Eq. (12): `d_S(S_i, S_j)`, the smallest distance of an endpoint of either segment to the
 /// other segment (0 for the same segment).
+///
+/// ```
+/// use contour_grouping::segments::Segment;
+/// use contour_grouping::smoothness::segment_distance;
+///
+/// // A contour broken by a gap of 3 pixels, and a segment 4 pixels above its end.
+/// let s1 = Segment::new([0.0, 0.0], [10.0, 0.0]);
+/// let s2 = Segment::new([13.0, 0.0], [20.0, 0.0]);
+/// let s3 = Segment::new([10.0, 4.0], [10.0, 9.0]);
+/// assert_eq!(segment_distance(&s1, &s2), 3.0);
+/// assert_eq!(segment_distance(&s1, &s3), 4.0);
+/// ```
 pub fn segment_distance(si: &Segment, sj: &Segment) -> f64 {
     point_segment_distance(si.a, sj)
         .min(point_segment_distance(si.b, sj))

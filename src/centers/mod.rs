@@ -160,7 +160,24 @@ pub fn point_segment_distance(p: [f64; 2], s: &Segment) -> f64 {
 
 /// The center point of two sample points `p1` on a line of direction `d1` and `p2` on a line
 /// of direction `d2` (Sect. 4, Fig. 2). `None` when a point lies on the lines' intersection.
-/// Returns the center and its quality `e`.
+/// Returns the center, its quality `e` and the bisector's direction.
+///
+/// Two lines meeting at a right angle at the origin: the projections of `p1 = (4, 0)` and
+/// `p2 = (0, 6)` onto the bisector lie `4√2` and `6√2` from the corner, so the center is
+/// their midpoint `(5, 5)` (a disk of radius 5 touching both lines) and `e = √2`:
+///
+/// ```
+/// use contour_grouping::centers::center_of;
+///
+/// let (c, e, b) = center_of([4.0, 0.0], [1.0, 0.0], [0.0, 6.0], [0.0, 1.0], 1e-3).unwrap();
+/// assert!((c[0] - 5.0).abs() < 1e-9 && (c[1] - 5.0).abs() < 1e-9);
+/// assert!((e - 2f64.sqrt()).abs() < 1e-9);
+/// assert!((b[0] - b[1]).abs() < 1e-9); // the bisector of the right angle
+///
+/// // Parallel lines: the midpoint of the sample points.
+/// let (c, e, _) = center_of([3.0, 0.0], [1.0, 0.0], [3.0, 8.0], [1.0, 0.0], 1e-3).unwrap();
+/// assert_eq!((c, e), ([3.0, 4.0], 0.0));
+/// ```
 pub fn center_of(
     p1: [f64; 2],
     d1: [f64; 2],
@@ -462,6 +479,46 @@ mod tests {
                 (v as usize).min(1 << 40),
                 "trunc_index({v})"
             );
+        }
+    }
+
+    proptest::proptest! {
+        /// `center_of` against the construction of Fig. 2 done the slow way: the bisector of
+        /// the wedge the two rays through `p1`, `p2` span from their lines' intersection Q,
+        /// the perpendiculars at `p1` and `p2` to their lines intersected with it
+        /// ([`Line::intersect`]); the center is the midpoint of the two feet and `e` half
+        /// their distance. The segments' directions may point either way.
+        #[test]
+        fn center_of_matches_the_construction_of_fig_2(
+            q in (-100.0f64..100.0, -100.0f64..100.0),
+            a1 in 0.0f64..std::f64::consts::TAU,
+            opening in 0.2f64..2.9,
+            (t1, t2) in (1.0f64..80.0, 1.0f64..80.0),
+            (flip1, flip2) in (proptest::bool::ANY, proptest::bool::ANY),
+        ) {
+            use crate::segments::lines::Line;
+            let a2 = a1 + opening;
+            let (u1, u2) = ([a1.cos(), a1.sin()], [a2.cos(), a2.sin()]);
+            let p1 = [q.0 + t1 * u1[0], q.1 + t1 * u1[1]];
+            let p2 = [q.0 + t2 * u2[0], q.1 + t2 * u2[1]];
+            let sign = |f: bool, u: [f64; 2]| if f { [-u[0], -u[1]] } else { u };
+            let (d1, d2) = (sign(flip1, u1), sign(flip2, u2));
+            let (c, e, _) = center_of(p1, d1, p2, d2, 1e-6).unwrap();
+
+            let bl = (u1[0] + u2[0]).hypot(u1[1] + u2[1]);
+            let bisector = Line { c: [q.0, q.1], d: [(u1[0] + u2[0]) / bl, (u1[1] + u2[1]) / bl] };
+            let foot = |p: [f64; 2], u: [f64; 2]| {
+                bisector.intersect(&Line { c: p, d: [-u[1], u[0]] }).unwrap()
+            };
+            let (f1, f2) = (foot(p1, u1), foot(p2, u2));
+            let mid = [(f1[0] + f2[0]) / 2.0, (f1[1] + f2[1]) / 2.0];
+            let tol = 1e-6 * (1.0 + t1 + t2);
+            proptest::prop_assert!(norm(sub(c, mid)) < tol, "{:?} vs {:?}", c, mid);
+            proptest::prop_assert!((e - norm(sub(f1, f2)) / 2.0).abs() < tol);
+            // On the bisector, the center is as far from one line as from the other.
+            let l1 = Line { c: p1, d: u1 };
+            let l2 = Line { c: p2, d: u2 };
+            proptest::prop_assert!((l1.dist(c) - l2.dist(c)).abs() < tol);
         }
     }
 }
