@@ -38,7 +38,6 @@ pub(super) fn beyond_open_ends(
             .collect();
         beyond.extend(follow(
             fd.grid,
-            fd.segments,
             q,
             [v[0] / l, v[1] / l],
             tau,
@@ -50,14 +49,12 @@ pub(super) fn beyond_open_ends(
     beyond
 }
 
-/// Follows the contour from `q` in direction `dir` (unit): repeatedly the segment not in
+/// Follows the contour from `q` in direction `dir` (unit): repeatedly the grid's segment not in
 /// `used` that starts within `tol` of the current point, runs along `dir` (orientation
 /// within `sin_tol`) and reaches farthest along it, until none does or the contour has
 /// gone `reach` pixels along `dir`. The segments, in order.
-#[allow(clippy::too_many_arguments)]
 fn follow(
     grid: &SegmentGrid<'_>,
-    segments: &[Segment],
     q: [f64; 2],
     dir: [f64; 2],
     tol: f64,
@@ -73,7 +70,7 @@ fn follow(
             if used.contains(&k) || out.contains(&k) {
                 return;
             }
-            let s = &segments[k];
+            let s = &grid.segments[k];
             let d = s.direction();
             if (d[0] * dir[1] - d[1] * dir[0]).abs() > sin_tol {
                 return;
@@ -116,7 +113,7 @@ mod tests {
         let grid = SegmentGrid::new(&segs, 200, 200, 16.0);
         let sin_tol = 30f64.to_radians().sin();
         let from_end = |dir: [f64; 2], used: &[usize]| {
-            follow(&grid, &segs, [100.0, 50.0], dir, 4.0, sin_tol, 70.0, used)
+            follow(&grid, [100.0, 50.0], dir, 4.0, sin_tol, 70.0, used)
         };
         assert_eq!(from_end([0.0, 1.0], &[]), vec![0, 1]);
         // Already grouped segments are not taken again; nothing else starts there.
