@@ -158,4 +158,54 @@ mod tests {
         let expect = 0.5 * (-(49.0) / 50.0f64).exp() + 0.5;
         assert!((smoothness(&segs, &c1, &next, &p) - expect).abs() < 1e-12);
     }
+
+    proptest::proptest! {
+        /// `C` is a property of the configuration alone: the same under any translation,
+        /// rotation, mirroring and scaling of the segments and center points (σ1 scales with
+        /// the disks, the angles do not change), symmetric in `c1` and `c2`, and in [0, 1].
+        #[test]
+        fn smoothness_is_invariant_under_similarity_and_symmetric(
+            ends in proptest::collection::vec((0.0f64..100.0, 0.0f64..100.0), 8),
+            along in proptest::collection::vec(0.0f64..1.0, 4),
+            pos in proptest::collection::vec((0.0f64..100.0, 0.0f64..100.0), 2),
+            radii in (2.0f64..40.0, 2.0f64..40.0),
+            (angle, scale, shift) in (0.0f64..6.3, 0.3f64..3.0, (-200.0f64..200.0, -200.0f64..200.0)),
+            mirror in proptest::bool::ANY,
+        ) {
+            let segs: Vec<Segment> = (0..4)
+                .map(|i| Segment::new([ends[2 * i].0, ends[2 * i].1], [ends[2 * i + 1].0, ends[2 * i + 1].1]))
+                .collect();
+            let make = |segs: &[Segment], k: usize, pos: [f64; 2], r: f64| {
+                let on = |s: &Segment, u: f64| s.at(u);
+                CenterPoint {
+                    pos,
+                    r,
+                    e: 0.0,
+                    segs: [2 * k, 2 * k + 1],
+                    src: [on(&segs[2 * k], along[2 * k]), on(&segs[2 * k + 1], along[2 * k + 1])],
+                    axis: [1.0, 0.0],
+                }
+            };
+            let p = SmoothnessParams::default();
+            let c1 = make(&segs, 0, [pos[0].0, pos[0].1], radii.0);
+            let c2 = make(&segs, 1, [pos[1].0, pos[1].1], radii.1);
+            let c = smoothness(&segs, &c1, &c2, &p);
+            proptest::prop_assert!((0.0..=1.0).contains(&c));
+            proptest::prop_assert!((c - smoothness(&segs, &c2, &c1, &p)).abs() < 1e-12);
+
+            let (sn, cs) = angle.sin_cos();
+            let t = |q: [f64; 2]| {
+                let x = if mirror { -q[0] } else { q[0] };
+                [
+                    scale * (cs * x - sn * q[1]) + shift.0,
+                    scale * (sn * x + cs * q[1]) + shift.1,
+                ]
+            };
+            let moved: Vec<Segment> = segs.iter().map(|s| Segment::new(t(s.a), t(s.b))).collect();
+            let c1m = make(&moved, 0, t(c1.pos), scale * c1.r);
+            let c2m = make(&moved, 1, t(c2.pos), scale * c2.r);
+            let cm = smoothness(&moved, &c1m, &c2m, &p);
+            proptest::prop_assert!((c - cm).abs() < 1e-9, "C {} moved {}", c, cm);
+        }
+    }
 }
