@@ -19,6 +19,12 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// The radii the center-point benchmarks allow (pixels).
+const RANGE: RadiusRange = RadiusRange {
+    min: 3.0,
+    max: 60.0,
+};
+
 /// `n` random segments (length 8-60 px) in a 640x480 frame.
 fn random_segments(n: usize) -> Vec<Segment> {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -34,19 +40,15 @@ fn random_segments(n: usize) -> Vec<Segment> {
 
 fn bench_centers(c: &mut Criterion) {
     let p = Params::default();
-    let range = RadiusRange {
-        min: 3.0,
-        max: 60.0,
-    };
     let mut g = c.benchmark_group("centers");
     for n in [50usize, 200, 500, 1000, 2000] {
         let segs = random_segments(n);
-        let count = centers::generate(&segs, &p.centers, range).len();
+        let count = centers::generate(&segs, &p.centers, RANGE).len();
         eprintln!("centers: {n} segments -> {count} center points");
         g.bench_with_input(BenchmarkId::new("generate", n), &segs, |b, segs| {
-            b.iter(|| centers::generate(black_box(segs), &p.centers, range))
+            b.iter(|| centers::generate(black_box(segs), &p.centers, RANGE))
         });
-        let cps = centers::generate(&segs, &p.centers, range);
+        let cps = centers::generate(&segs, &p.centers, RANGE);
         g.bench_with_input(BenchmarkId::new("index", n), &cps, |b, cps| {
             b.iter(|| CenterIndex::new(black_box(cps), 640, 480, p.centers.index_cell))
         });
@@ -59,11 +61,7 @@ fn bench_centers(c: &mut Criterion) {
 fn bench_smoothness(c: &mut Criterion) {
     let p = Params::default();
     let segs = random_segments(500);
-    let range = RadiusRange {
-        min: 3.0,
-        max: 60.0,
-    };
-    let cps = centers::generate(&segs, &p.centers, range);
+    let cps = centers::generate(&segs, &p.centers, RANGE);
     let pairs = cps.len() * 16;
     eprintln!("smoothness: {} center points, {pairs} pairs", cps.len());
     c.bench_function("smoothness/eq13_pairs", |b| {

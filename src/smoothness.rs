@@ -175,16 +175,13 @@ mod tests {
             let segs: Vec<Segment> = (0..4)
                 .map(|i| Segment::new([ends[2 * i].0, ends[2 * i].1], [ends[2 * i + 1].0, ends[2 * i + 1].1]))
                 .collect();
-            let make = |segs: &[Segment], k: usize, pos: [f64; 2], r: f64| {
-                let on = |s: &Segment, u: f64| s.at(u);
-                CenterPoint {
-                    pos,
-                    r,
-                    e: 0.0,
-                    segs: [2 * k, 2 * k + 1],
-                    src: [on(&segs[2 * k], along[2 * k]), on(&segs[2 * k + 1], along[2 * k + 1])],
-                    axis: [1.0, 0.0],
-                }
+            let make = |segs: &[Segment], k: usize, pos: [f64; 2], r: f64| CenterPoint {
+                pos,
+                r,
+                e: 0.0,
+                segs: [2 * k, 2 * k + 1],
+                src: [segs[2 * k].at(along[2 * k]), segs[2 * k + 1].at(along[2 * k + 1])],
+                axis: [1.0, 0.0],
             };
             let p = SmoothnessParams::default();
             let c1 = make(&segs, 0, [pos[0].0, pos[0].1], radii.0);
