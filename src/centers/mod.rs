@@ -252,20 +252,18 @@ pub fn generate(segments: &[Segment], p: &CenterParams, range: RadiusRange) -> V
             // can hold (about gap / 2), and T_e with it, so a large object does not yield
             // quadratically more center points than a small one.
             let step = p.epsilon.max(p.epsilon_rel * gap / 2.0);
-            pair_centers(segments, &extents, i, j, p, step, range, &mut out);
+            pair_centers(segments, &extents, [i, j], p, step, range, &mut out);
         }
     }
     out
 }
 
-/// The center points of one pair `(S_i, S_j)` sampled every `step` pixels (T_e scaled by
-/// `step / epsilon`), appended to `out`.
-#[allow(clippy::too_many_arguments)]
+/// The center points of one pair `[i, j]`, `(S_i, S_j)`, sampled every `step` pixels (T_e
+/// scaled by `step / epsilon`), appended to `out`.
 fn pair_centers(
     segments: &[Segment],
     extents: &[Extent],
-    i: usize,
-    j: usize,
+    [i, j]: [usize; 2],
     p: &CenterParams,
     step: f64,
     range: RadiusRange,

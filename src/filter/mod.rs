@@ -19,6 +19,7 @@
 //! - Eq. (6) sums `p(z | m, x_j)` times the motion density (the discrete form of eq. 5), so a
 //!   candidate barely inside the `α` region counts less than one on the predicted point.
 
+mod candidates;
 pub mod motion;
 pub mod proposal;
 pub mod resample;
@@ -32,7 +33,6 @@ use crate::centers::{CenterIndex, CenterPoint};
 use crate::model::ModelPath;
 use crate::params::{FilterParams, SmoothnessParams};
 use crate::segments::Segment;
-use crate::smoothness::{gauss, smoothness};
 use motion::{Frame, SimilarityFit};
 use proposal::Candidate;
 use tree::{TNode, Tree};
@@ -152,15 +152,8 @@ pub fn run(
     let mut particles = vec![initial(&mut tree, start, pts, k0, f); n];
     let order = visiting_order(pts.len(), k0);
     let mut stepper = Stepper {
-        scene,
-        pts,
-        k0,
-        p,
+        search: candidates::Search::new(scene, pts, k0, p),
         seed_frame: start.frame,
-        gate: motion::gate(f.alpha),
-        cands: Vec::new(),
-        gated: Vec::new(),
-        memo: HashMap::default(),
         cache: HashMap::default(),
         children: HashMap::default(),
         arena: Vec::new(),
@@ -239,18 +232,10 @@ fn initial(
 /// One run's step machinery: what the steps read, and their buffers (cleared at each step,
 /// allocated once).
 struct Stepper<'a> {
-    scene: Scene<'a>,
-    pts: &'a [crate::model::PathPoint],
-    k0: usize,
-    p: RunParams<'a>,
+    /// The candidate search, with what it reads: the scene, the model path, the parameters.
+    search: candidates::Search<'a>,
     /// The start's frame: a particle's frame until its walk fixes one ([`refit`]).
     seed_frame: Frame,
-    /// The motion density's gate (`α`, as a squared Mahalanobis distance).
-    gate: f64,
-    cands: Vec<Candidate>,
-    gated: Vec<(f64, u32, f64)>,
-    /// C(c1, c2) depends on the two centers only: computed once per pair and run.
-    memo: HashMap<(u32, u32), f64>,
     /// Each leaf's shared step.
     cache: HashMap<u32, Step>,
     /// The leaf each (leaf, drawn center) made.
@@ -271,7 +256,7 @@ impl Stepper<'_> {
         (m, pm): (usize, usize),
         rng: &mut impl Rng,
     ) -> usize {
-        let (f, pts, p) = (self.p.filter, self.pts, self.p);
+        let (f, pts, p) = (self.search.p.filter, self.search.pts, self.search.p);
         let mut n_cands = 0;
         // Particles on one leaf have one state (copies made by resampling): they share
         // their candidates, and copies that draw the same next center share the new leaf,
@@ -282,29 +267,20 @@ impl Stepper<'_> {
         for part in particles.iter_mut() {
             let leaf = part.node;
             let st = self.cache.entry(leaf).or_insert_with(|| {
-                let (mean, sxy, sr) = candidates(
-                    self.scene,
-                    pts,
-                    (m, pm, self.k0),
-                    &*part,
-                    p,
-                    self.gate,
-                    &mut self.cands,
-                    &mut self.gated,
-                    &mut self.memo,
-                );
-                let mass: f64 = self.cands.iter().map(Candidate::mass).sum();
-                n_cands += self.cands.len();
+                let pred = self.search.candidates((m, pm), &*part);
+                let cands = &self.search.cands;
+                let mass: f64 = cands.iter().map(Candidate::mass).sum();
+                n_cands += cands.len();
                 let at = self.arena.len();
-                self.arena.extend_from_slice(&self.cands);
+                self.arena.extend_from_slice(cands);
                 let total = mass + f.miss_likelihood;
                 Step {
-                    mean,
-                    sigma: [sxy, sr],
+                    mean: pred.mean,
+                    sigma: [pred.sigma_xy, pred.sigma_r],
                     total,
                     log_total: total.ln(),
                     cands: (at, self.arena.len()),
-                    proposal: proposal::Proposal::fit(&self.cands, 1.0),
+                    proposal: proposal::Proposal::fit(cands, 1.0),
                 }
             });
             let sc = &self.arena[st.cands.0..st.cands.1];
@@ -400,76 +376,4 @@ fn refit(fit: &SimilarityFit, seed: Frame, p: RunParams<'_>, f: &FilterParams) -
         scale: scale.clamp(p.scale_range[0], p.scale_range[1]),
         theta,
     }
-}
-
-/// The candidates `x_j` of one particle for the step to model point `m` (from `pm`), into
-/// `cands`: center points inside the motion gate, their likelihood `C · M` (eqs. 13-15) and
-/// motion density, the best `K`. Returns the motion mean and its sigmas.
-#[allow(clippy::too_many_arguments)]
-fn candidates(
-    scene: Scene<'_>,
-    pts: &[crate::model::PathPoint],
-    (m, pm, k0): (usize, usize, usize),
-    part: &Particle,
-    p: RunParams<'_>,
-    gate: f64,
-    cands: &mut Vec<Candidate>,
-    gated: &mut Vec<(f64, u32, f64)>,
-    memo: &mut HashMap<(u32, u32), f64>,
-) -> ([f64; 3], f64, f64) {
-    let f = p.filter;
-    let (prev_pose, prev_last) = if m < k0 && pm == k0 {
-        part.anchor
-    } else {
-        (part.pose, part.last)
-    };
-    let fr = part.frame;
-    let mean = motion::predict(prev_pose, &pts[pm], &pts[m], &fr);
-    let unit = fr.scale * p.r_mean;
-    let (sxy, sr) = (f.motion_sigma_xy * unit, f.motion_sigma_r * unit);
-    cands.clear();
-    let reach = gate.sqrt() * sxy;
-    let r_reach = gate.sqrt() * sr;
-    let (r0, r1) = (mean[2] - r_reach, mean[2] + r_reach);
-    // Every center in the gate, by log of motion density times M (eq. 15); the two
-    // exponentials are taken only for the 2K best, which alone get the costly smoothness.
-    let s3 = f.sigma3 * unit;
-    let inv_2s3 = 1.0 / (2.0 * s3 * s3);
-    gated.clear();
-    let prec = motion::precisions(sxy, sr);
-    scene
-        .index
-        .near_r_xyr(mean[0], mean[1], reach, r0, r1, |j, xyr| {
-            let d2 = motion::mahalanobis2_prec(xyr, mean, prec);
-            if d2 < gate {
-                let dr = xyr[2] - mean[2];
-                gated.push((-0.5 * d2 - dr * dr * inv_2s3, j as u32, d2));
-            }
-        });
-    let keep = 2 * f.k;
-    if gated.len() > keep {
-        gated.select_nth_unstable_by(keep - 1, |a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        gated.truncate(keep);
-    }
-    for &(_, j, d2) in gated.iter() {
-        let c = &scene.centers[j as usize];
-        cands.push(Candidate {
-            center: Some(j),
-            xyr: c.xyr(),
-            likelihood: gauss(c.r - mean[2], s3),
-            motion: motion::density(d2),
-        });
-    }
-    if let Some(last) = prev_last {
-        let c1 = &scene.centers[last as usize];
-        for c in cands.iter_mut() {
-            let j = c.center.expect("real candidate");
-            let sm = *memo.entry((last, j)).or_insert_with(|| {
-                smoothness(scene.segments, c1, &scene.centers[j as usize], p.smoothness)
-            });
-            c.likelihood *= sm;
-        }
-    }
-    proposal::keep_best(cands, f.k);
-    (mean, sxy, sr)
 }

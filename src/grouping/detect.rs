@@ -94,69 +94,158 @@ pub fn scale_range(model: &ShapeModel, height: u32, p: &Params) -> [f64; 2] {
     ]
 }
 
-/// Runs one particle set and forwards its steps to the observer.
-#[allow(clippy::too_many_arguments)]
-fn walk(
-    fd: &FrameData<'_>,
-    model: &ShapeModel,
-    path_index: usize,
-    start_index: usize,
-    start: Start,
-    p: &Params,
-    rng: &mut ChaCha8Rng,
-    observer: &mut dyn Observer,
-    steps: &mut usize,
-) -> Walk {
-    let path = &model.paths[path_index];
-    let plan = PathPlan::of(path);
-    let rp = RunParams {
-        filter: &p.filter,
-        smoothness: &p.smoothness,
-        r_mean: plan.r_mean,
-        scale_range: scale_range(model, fd.height, p),
-    };
-    let want = observer.wants_particles();
-    if want {
-        let placed: Vec<[f64; 3]> = filter::visiting_order(path.points.len(), start.model_index)
-            .iter()
-            .map(|&(m, _)| {
-                let pl = placement_at(
-                    start.frame,
-                    [
-                        path.points[start.model_index].x,
-                        path.points[start.model_index].y,
-                    ],
-                    [start.pose[0], start.pose[1]],
-                );
-                let q = pl.apply([path.points[m].x, path.points[m].y]);
-                [q[0], q[1], start.frame.scale * path.points[m].r]
-            })
-            .collect();
-        observer.placed_path(&model.name, path_index, start_index, &placed);
-    }
-    let name = model.name.clone();
-    let mut report = |r: filter::StepReport| {
-        *steps += 1;
-        if !want {
-            return;
+/// One model's particle sets on one frame: what every walk reads, the seeded generator the
+/// sets draw from in turn, the observer their steps go to and the count of those steps.
+struct Walker<'w, 'a> {
+    fd: &'w FrameData<'a>,
+    model: &'w ShapeModel,
+    p: &'w Params,
+    rng: &'w mut ChaCha8Rng,
+    observer: &'w mut dyn Observer,
+    steps: &'w mut usize,
+}
+
+impl Walker<'_, '_> {
+    /// Runs one particle set on path `path_index` (for the frame's start `start_index`)
+    /// and forwards its steps to the observer.
+    fn walk(&mut self, path_index: usize, start_index: usize, start: Start) -> Walk {
+        let Walker {
+            fd,
+            model,
+            p,
+            rng,
+            observer,
+            steps,
+        } = self;
+        let (fd, model, p) = (*fd, *model, *p);
+        let path = &model.paths[path_index];
+        let plan = PathPlan::of(path);
+        let rp = RunParams {
+            filter: &p.filter,
+            smoothness: &p.smoothness,
+            r_mean: plan.r_mean,
+            scale_range: scale_range(model, fd.height, p),
+        };
+        let want = observer.wants_particles();
+        if want {
+            let placed = placed_path(path, &start);
+            observer.placed_path(&model.name, path_index, start_index, &placed);
         }
-        let particles: Vec<ParticleView> = r
-            .walks
-            .into_iter()
-            .map(|(walk, weight)| ParticleView { walk, weight })
-            .collect();
-        observer.step(&StepView {
-            model: &name,
-            path: path_index,
-            start: start_index,
-            step: r.step,
-            particles: &particles,
-            n_eff: r.n_eff,
-            candidates: r.candidates,
-            resampled: r.resampled,
-        });
-    };
-    filter::run(fd.scene, path, start, rp, rng, want, &mut report)
+        let name = model.name.clone();
+        let mut report = |r: filter::StepReport| {
+            **steps += 1;
+            if !want {
+                return;
+            }
+            let particles: Vec<ParticleView> = r
+                .walks
+                .into_iter()
+                .map(|(walk, weight)| ParticleView { walk, weight })
+                .collect();
+            observer.step(&StepView {
+                model: &name,
+                path: path_index,
+                start: start_index,
+                step: r.step,
+                particles: &particles,
+                n_eff: r.n_eff,
+                candidates: r.candidates,
+                resampled: r.resampled,
+            });
+        };
+        filter::run(fd.scene, path, start, rp, *rng, want, &mut report)
+    }
+
+    /// Walks the model's paths from a verified placement (`start`: the walk's index among the
+    /// image's starts, its seed and the placement's verdict): the main path from the seed's own
+    /// center when the placement did not move off it (else from a center point near where the
+    /// placement puts the path's start), each further path where the paths walked so far place
+    /// it. Returns the walks (with their path indices) and the verdict, replaced by that of the
+    /// similarity the walks imply when it verifies better and lies in the scale range.
+    fn walks_from(
+        &mut self,
+        outline: &Outline,
+        check: &verify::Check,
+        (si, seed, mut verdict): (usize, Seed, Verdict),
+    ) -> (Vec<(usize, Walk)>, Verdict) {
+        let (fd, model, p) = (self.fd, self.model, self.p);
+        let pl = verdict.placement;
+        let main_plan = PathPlan::of(&model.paths[0]);
+        let pk0 = model.paths[0].points[main_plan.k0];
+        let frame = Frame {
+            scale: pl.scale,
+            theta: pl.theta,
+        };
+        let start = if pl == seed.verdict.placement {
+            seed.start
+        } else {
+            start_near(fd, main_plan, [pk0.x, pk0.y, pk0.r], frame, &pl, p)
+        };
+        let main = self.walk(0, si, start);
+        let mut fit = main.fit;
+        let mut walks = vec![(0usize, main)];
+        for pi in 1..model.paths.len() {
+            if let Some(w) = self.further_path(pi, si, &fit) {
+                add_walk(&mut fit, &model.paths[pi], &w);
+                walks.push((pi, w));
+            }
+        }
+        let range = scale_range(model, fd.height, p);
+        if let Some((scale, theta, t)) = fit.solve(0.0)
+            && (range[0]..=range[1]).contains(&scale)
+        {
+            let walked = verify::verify(
+                fd.grid,
+                outline,
+                Placement {
+                    t,
+                    scale,
+                    aspect: 1.0,
+                    theta: theta.clamp(-check.max_rot, check.max_rot),
+                },
+                check,
+                None,
+            );
+            if walked.score > verdict.score {
+                verdict = walked;
+            }
+        }
+        (walks, verdict)
+    }
+
+    /// Walks path `pi` from where the fit of the paths walked so far places its `k0`.
+    fn further_path(&mut self, pi: usize, si: usize, fit: &SimilarityFit) -> Option<Walk> {
+        let (scale, theta, t) = fit.solve(0.0)?;
+        let path = &self.model.paths[pi];
+        let plan = PathPlan::of(path);
+        let pk = path.points[plan.k0];
+        let frame = Frame { scale, theta };
+        let pl = Placement {
+            t,
+            scale,
+            aspect: 1.0,
+            theta,
+        };
+        let start = start_near(self.fd, plan, [pk.x, pk.y, pk.r], frame, &pl, self.p);
+        Some(self.walk(pi, si, start))
+    }
+}
+
+/// The disks `(x, y, r)` of `path` as `start` places it, in the walk's visiting order.
+fn placed_path(path: &ModelPath, start: &Start) -> Vec<[f64; 3]> {
+    let k = start.model_index;
+    let pl = placement_at(
+        start.frame,
+        [path.points[k].x, path.points[k].y],
+        [start.pose[0], start.pose[1]],
+    );
+    filter::visiting_order(path.points.len(), k)
+        .iter()
+        .map(|&(m, _)| {
+            let q = pl.apply([path.points[m].x, path.points[m].y]);
+            [q[0], q[1], start.frame.scale * path.points[m].r]
+        })
+        .collect()
 }
 
 /// What the detector did on a frame so far: filter steps and the stages' wall time.
@@ -220,19 +309,17 @@ pub fn hypotheses(
     let kept = walk_starts(&outline, d, &mut placed);
     work.times.refine_ms += lap(&mut mark);
     let mut out = Vec::new();
+    let mut walker = Walker {
+        fd,
+        model,
+        p,
+        rng,
+        observer,
+        steps: &mut work.steps,
+    };
     for (si, &i) in kept.iter().enumerate() {
         let (seed, verdict) = placed[i];
-        let (walks, verdict) = walks_from(
-            fd,
-            model,
-            &outline,
-            &check,
-            (si, seed, verdict),
-            p,
-            rng,
-            observer,
-            &mut work.steps,
-        );
+        let (walks, verdict) = walker.walks_from(&outline, &check, (si, seed, verdict));
         work.times.walks_ms += lap(&mut mark);
         out.push(score(fd, model, &outline, &check, &walks, verdict, p));
         work.times.scoring_ms += lap(&mut mark);
@@ -294,68 +381,6 @@ fn walk_starts(
     .into_iter()
     .map(|(k, _)| k)
     .collect()
-}
-
-/// Walks the model's paths from a verified placement (`start`: the walk's index among the
-/// image's starts, its seed and the placement's verdict): the main path from the seed's own
-/// center when the placement did not move off it (else from a center point near where the
-/// placement puts the path's start), each further path where the paths walked so far place
-/// it. Returns the walks (with their path indices) and the verdict, replaced by that of the
-/// similarity the walks imply when it verifies better and lies in the scale range.
-#[allow(clippy::too_many_arguments)]
-fn walks_from(
-    fd: &FrameData<'_>,
-    model: &ShapeModel,
-    outline: &Outline,
-    check: &verify::Check,
-    (si, seed, mut verdict): (usize, Seed, Verdict),
-    p: &Params,
-    rng: &mut ChaCha8Rng,
-    observer: &mut dyn Observer,
-    steps: &mut usize,
-) -> (Vec<(usize, Walk)>, Verdict) {
-    let pl = verdict.placement;
-    let main_plan = PathPlan::of(&model.paths[0]);
-    let pk0 = model.paths[0].points[main_plan.k0];
-    let frame = Frame {
-        scale: pl.scale,
-        theta: pl.theta,
-    };
-    let start = if pl == seed.verdict.placement {
-        seed.start
-    } else {
-        start_near(fd, main_plan, [pk0.x, pk0.y, pk0.r], frame, &pl, p)
-    };
-    let main = walk(fd, model, 0, si, start, p, rng, observer, steps);
-    let mut fit = main.fit;
-    let mut walks = vec![(0usize, main)];
-    for pi in 1..model.paths.len() {
-        if let Some(w) = further_path(fd, model, pi, si, &fit, p, rng, observer, steps) {
-            add_walk(&mut fit, &model.paths[pi], &w);
-            walks.push((pi, w));
-        }
-    }
-    let range = scale_range(model, fd.height, p);
-    if let Some((scale, theta, t)) = fit.solve(0.0)
-        && (range[0]..=range[1]).contains(&scale)
-    {
-        let walked = verify::verify(
-            fd.grid,
-            outline,
-            Placement {
-                t,
-                scale,
-                aspect: 1.0,
-                theta: theta.clamp(-check.max_rot, check.max_rot),
-            },
-            check,
-            None,
-        );
-        if walked.score > verdict.score {
-            verdict = walked;
-        }
-    }
-    (walks, verdict)
 }
 
 /// Scores a walked hypothesis and groups its contour. The score: its elastic outline
@@ -435,41 +460,4 @@ fn add_walk(fit: &mut SimilarityFit, path: &ModelPath, w: &Walk) {
             fit.add([m.x, m.y], m.r, [n.pose[0], n.pose[1]], n.pose[2]);
         }
     }
-}
-
-/// Walks path `pi` from where the fit of the paths walked so far places its `k0`.
-#[allow(clippy::too_many_arguments)]
-fn further_path(
-    fd: &FrameData<'_>,
-    model: &ShapeModel,
-    pi: usize,
-    si: usize,
-    fit: &SimilarityFit,
-    p: &Params,
-    rng: &mut ChaCha8Rng,
-    observer: &mut dyn Observer,
-    steps: &mut usize,
-) -> Option<Walk> {
-    let (scale, theta, t) = fit.solve(0.0)?;
-    let path = &model.paths[pi];
-    let plan = PathPlan::of(path);
-    let pk = path.points[plan.k0];
-    let frame = Frame { scale, theta };
-    let pl = Placement {
-        t,
-        scale,
-        aspect: 1.0,
-        theta,
-    };
-    Some(walk(
-        fd,
-        model,
-        pi,
-        si,
-        start_near(fd, plan, [pk.x, pk.y, pk.r], frame, &pl, p),
-        p,
-        rng,
-        observer,
-        steps,
-    ))
 }

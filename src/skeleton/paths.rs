@@ -74,7 +74,6 @@ fn subtree(graph: &Graph, lengths: &[f64], j: usize, b: usize) -> Option<Subtree
 /// Pixels of the shape inside the maximal disks of the subtree's skeleton pixels but outside
 /// the junction's own disk: what the subtree adds to the reconstruction. Counting stops at
 /// `limit` (only "below the limit or not" matters).
-#[allow(clippy::too_many_arguments)]
 fn added_area(
     ft: &FeatureTransform,
     inside: &[bool],
@@ -403,68 +402,68 @@ pub struct Route {
 /// Every simple path (no node twice) between two end points; each pair in one direction.
 /// Stops at `limit` paths (skeletons with many loops).
 pub fn enumerate(graph: &Graph, limit: usize) -> Vec<Route> {
-    let ends = graph.ends();
-    let mut out = Vec::new();
-    let lengths: Vec<f64> = graph.branches.iter().map(|b| b.length(graph.w)).collect();
-    for &s in &ends {
-        let mut on_path = vec![false; graph.nodes.len()];
-        let mut steps = Vec::new();
-        dfs(
-            graph,
-            &lengths,
-            s,
-            s,
-            &mut on_path,
-            &mut steps,
-            &mut out,
-            limit,
-        );
+    let mut search = RouteSearch {
+        graph,
+        lengths: graph.branches.iter().map(|b| b.length(graph.w)).collect(),
+        limit,
+        on_path: vec![false; graph.nodes.len()],
+        steps: Vec::new(),
+        out: Vec::new(),
+    };
+    for s in graph.ends() {
+        search.dfs(s, s);
     }
-    out
+    search.out
 }
 
-#[allow(clippy::too_many_arguments)]
-fn dfs(
-    graph: &Graph,
-    lengths: &[f64],
-    start: usize,
-    node: usize,
-    on_path: &mut Vec<bool>,
-    steps: &mut Vec<(usize, bool)>,
-    out: &mut Vec<Route>,
+/// The depth-first search of [`enumerate`]: the graph and its branch lengths, the route
+/// being walked (its nodes marked in `on_path`) and the routes found so far.
+struct RouteSearch<'g> {
+    graph: &'g Graph,
+    lengths: Vec<f64>,
     limit: usize,
-) {
-    if out.len() >= limit {
-        return;
-    }
-    on_path[node] = true;
-    if node != start && graph.nodes[node].kind == NodeKind::End {
-        if node > start {
-            out.push(Route {
-                steps: steps.clone(),
-                from: start,
-                to: node,
-                length: steps.iter().map(|&(b, _)| lengths[b]).sum(),
-            });
+    on_path: Vec<bool>,
+    steps: Vec<(usize, bool)>,
+    out: Vec<Route>,
+}
+
+impl RouteSearch<'_> {
+    /// Extends the route from `start`, now at `node`, along every branch to a node not yet
+    /// on it; a route reaching another end point (of larger index: each pair once) is kept.
+    fn dfs(&mut self, start: usize, node: usize) {
+        if self.out.len() >= self.limit {
+            return;
         }
-    } else {
-        for (bi, br) in graph.branches.iter().enumerate() {
-            let (next, reversed) = if br.a == node {
-                (br.b, false)
-            } else if br.b == node {
-                (br.a, true)
-            } else {
-                continue;
-            };
-            if on_path[next] {
-                continue;
+        let graph = self.graph;
+        self.on_path[node] = true;
+        if node != start && graph.nodes[node].kind == NodeKind::End {
+            if node > start {
+                self.out.push(Route {
+                    steps: self.steps.clone(),
+                    from: start,
+                    to: node,
+                    length: self.steps.iter().map(|&(b, _)| self.lengths[b]).sum(),
+                });
             }
-            steps.push((bi, reversed));
-            dfs(graph, lengths, start, next, on_path, steps, out, limit);
-            steps.pop();
+        } else {
+            for (bi, br) in graph.branches.iter().enumerate() {
+                let (next, reversed) = if br.a == node {
+                    (br.b, false)
+                } else if br.b == node {
+                    (br.a, true)
+                } else {
+                    continue;
+                };
+                if self.on_path[next] {
+                    continue;
+                }
+                self.steps.push((bi, reversed));
+                self.dfs(start, next);
+                self.steps.pop();
+            }
         }
+        self.on_path[node] = false;
     }
-    on_path[node] = false;
 }
 
 /// The kept paths: the longest first, then repeatedly the one covering the most branch
