@@ -161,7 +161,8 @@ impl Walker<'_, '_> {
     /// center when the placement did not move off it (else from a center point near where the
     /// placement puts the path's start), each further path where the paths walked so far place
     /// it. Returns the walks (with their path indices) and the verdict, replaced by that of the
-    /// similarity the walks imply when it verifies better and lies in the scale range.
+    /// similarity the walks imply (at the placement's aspect) when it verifies better and lies
+    /// in the scale range.
     fn walks_from(
         &mut self,
         outline: &Outline,
@@ -200,7 +201,9 @@ impl Walker<'_, '_> {
                 Placement {
                     t,
                     scale,
-                    aspect: 1.0,
+                    // The walks fit a similarity: the aspect is the one the placement's
+                    // refinement found.
+                    aspect: verdict.placement.aspect,
                     theta: theta.clamp(-check.max_rot, check.max_rot),
                 },
                 check,
