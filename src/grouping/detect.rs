@@ -161,8 +161,8 @@ impl Walker<'_, '_> {
     /// center when the placement did not move off it (else from a center point near where the
     /// placement puts the path's start), each further path where the paths walked so far place
     /// it. Returns the walks (with their path indices) and the verdict, replaced by that of the
-    /// similarity the walks imply (at the placement's aspect) when it verifies better and lies
-    /// in the scale range.
+    /// similarity the walks imply (fitted at the placement's aspect) when it verifies better
+    /// and lies in the scale range.
     fn walks_from(
         &mut self,
         outline: &Outline,
@@ -187,12 +187,19 @@ impl Walker<'_, '_> {
         let mut walks = vec![(0usize, main)];
         for pi in 1..model.paths.len() {
             if let Some(w) = self.further_path(pi, si, &fit) {
-                add_walk(&mut fit, &model.paths[pi], &w);
+                add_walk(&mut fit, &model.paths[pi], &w, 1.0);
                 walks.push((pi, w));
             }
         }
+        // The walks fit a similarity; the aspect is the one the placement's refinement found,
+        // so the similarity is fitted to the model points stretched by it.
+        let aspect = verdict.placement.aspect;
+        let mut stretched = SimilarityFit::default();
+        for (pi, w) in &walks {
+            add_walk(&mut stretched, &model.paths[*pi], w, aspect);
+        }
         let range = scale_range(model, fd.height, p);
-        if let Some((scale, theta, t)) = fit.solve(0.0)
+        if let Some((scale, theta, t)) = stretched.solve(0.0)
             && (range[0]..=range[1]).contains(&scale)
         {
             let walked = verify::verify(
@@ -201,9 +208,7 @@ impl Walker<'_, '_> {
                 Placement {
                     t,
                     scale,
-                    // The walks fit a similarity: the aspect is the one the placement's
-                    // refinement found.
-                    aspect: verdict.placement.aspect,
+                    aspect,
                     theta: theta.clamp(-check.max_rot, check.max_rot),
                 },
                 check,
@@ -455,12 +460,18 @@ fn score(
     Hypothesis { detection, verdict }
 }
 
-/// Adds a walk's real steps to a fit.
-fn add_walk(fit: &mut SimilarityFit, path: &ModelPath, w: &Walk) {
+/// Adds a walk's real steps to a fit, the model points stretched by `aspect` as a
+/// [`Placement`] stretches them (x by `aspect`, y by `1 / aspect`).
+fn add_walk(fit: &mut SimilarityFit, path: &ModelPath, w: &Walk, aspect: f64) {
     for n in &w.nodes {
         if n.center.is_some() {
             let m = path.points[n.model_index as usize];
-            fit.add([m.x, m.y], m.r, [n.pose[0], n.pose[1]], n.pose[2]);
+            fit.add(
+                [aspect * m.x, m.y / aspect],
+                m.r,
+                [n.pose[0], n.pose[1]],
+                n.pose[2],
+            );
         }
     }
 }
