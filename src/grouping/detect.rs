@@ -475,3 +475,91 @@ fn add_walk(fit: &mut SimilarityFit, path: &ModelPath, w: &Walk, aspect: f64) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::tree::TNode;
+    use crate::model::PathPoint;
+
+    /// A walk that visits every point of `path` on the disk `placement` puts it on, but for
+    /// a gap step (no center, a pose off the placement) at the third point.
+    fn walk_on(path: &ModelPath, placement: &Placement) -> Walk {
+        let nodes = path
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let q = if k == 2 {
+                    [0.0, 0.0]
+                } else {
+                    placement.apply([m.x, m.y])
+                };
+                TNode {
+                    center: (k != 2).then_some(k as u32),
+                    pose: [q[0], q[1], placement.scale * m.r],
+                    model_index: k as u32,
+                    parent: k.checked_sub(1).map(|p| p as u32),
+                }
+            })
+            .collect();
+        Walk {
+            nodes,
+            fit: SimilarityFit::default(),
+            frame: Frame {
+                scale: placement.scale,
+                theta: placement.theta,
+            },
+            quality: 1.0,
+            real_steps: path.points.len() - 1,
+        }
+    }
+
+    #[test]
+    fn a_walk_fitted_at_its_placements_aspect_gives_that_placement_back() {
+        let path = ModelPath {
+            points: [
+                (0.0, 0.0),
+                (10.0, 5.0),
+                (99.0, 99.0),
+                (20.0, 30.0),
+                (-5.0, 40.0),
+            ]
+            .iter()
+            .map(|&(x, y)| PathPoint { x, y, r: 6.0 })
+            .collect(),
+        };
+        let placed = Placement {
+            t: [120.0, 80.0],
+            scale: 1.7,
+            aspect: 1.2,
+            theta: 0.3,
+        };
+        let walk = walk_on(&path, &placed);
+        let mut stretched = SimilarityFit::default();
+        add_walk(&mut stretched, &path, &walk, placed.aspect);
+        let (scale, theta, t) = stretched.solve(0.0).expect("spread points");
+        assert!((scale - placed.scale).abs() < 1e-9, "{scale}");
+        assert!((theta - placed.theta).abs() < 1e-9, "{theta}");
+        assert!((t[0] - placed.t[0]).abs() < 1e-9 && (t[1] - placed.t[1]).abs() < 1e-9);
+        // At aspect 1 the same walk is fitted by another similarity, which misplaces it.
+        let mut plain = SimilarityFit::default();
+        add_walk(&mut plain, &path, &walk, 1.0);
+        let (s1, th1, t1) = plain.solve(0.0).expect("spread points");
+        let off = Placement {
+            t: t1,
+            scale: s1,
+            aspect: 1.0,
+            theta: th1,
+        };
+        let worst = path
+            .points
+            .iter()
+            .map(|m| {
+                let (a, b) = (off.apply([m.x, m.y]), placed.apply([m.x, m.y]));
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            })
+            .fold(0.0, f64::max);
+        assert!(worst > 2.0, "{worst}");
+    }
+}
