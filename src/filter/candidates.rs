@@ -11,12 +11,13 @@ use crate::smoothness::{gauss, smoothness};
 
 /// What one run's candidate searches read, and their buffers (allocated once per run).
 pub(super) struct Search<'a> {
-    pub scene: Scene<'a>,
+    scene: Scene<'a>,
+    /// The model path walked, and the run's parameters (the filter's step reads them too).
     pub pts: &'a [PathPoint],
-    pub k0: usize,
+    k0: usize,
     pub p: RunParams<'a>,
     /// The motion density's gate (`α`, as a squared Mahalanobis distance).
-    pub gate: f64,
+    gate: f64,
     /// The last search's candidates.
     pub cands: Vec<Candidate>,
     gated: Vec<(f64, u32, f64)>,
@@ -48,8 +49,8 @@ impl<'a> Search<'a> {
     }
 
     /// The candidates `x_j` of one particle for the step to model point `m` (from `pm`), into
-    /// `self.cands`: center points inside the motion gate, their likelihood `C · M` (eqs. 13-15) and
-    /// motion density, the best `K`. Returns the motion mean and its sigmas.
+    /// `self.cands`: center points inside the motion gate, their likelihood `C · M`
+    /// (eqs. 13-15) and motion density, the best `K`. Returns the motion mean and its sigmas.
     pub fn candidates(&mut self, (m, pm): (usize, usize), part: &Particle) -> Prediction {
         let Search {
             scene,

@@ -109,15 +109,7 @@ impl Walker<'_, '_> {
     /// Runs one particle set on path `path_index` (for the frame's start `start_index`)
     /// and forwards its steps to the observer.
     fn walk(&mut self, path_index: usize, start_index: usize, start: Start) -> Walk {
-        let Walker {
-            fd,
-            model,
-            p,
-            rng,
-            observer,
-            steps,
-        } = self;
-        let (fd, model, p) = (*fd, *model, *p);
+        let (fd, model, p) = (self.fd, self.model, self.p);
         let path = &model.paths[path_index];
         let plan = PathPlan::of(path);
         let rp = RunParams {
@@ -126,14 +118,15 @@ impl Walker<'_, '_> {
             r_mean: plan.r_mean,
             scale_range: scale_range(model, fd.height, p),
         };
-        let want = observer.wants_particles();
+        let want = self.observer.wants_particles();
         if want {
             let placed = placed_path(path, &start);
-            observer.placed_path(&model.name, path_index, start_index, &placed);
+            self.observer
+                .placed_path(&model.name, path_index, start_index, &placed);
         }
         let name = model.name.clone();
         let mut report = |r: filter::StepReport| {
-            **steps += 1;
+            *self.steps += 1;
             if !want {
                 return;
             }
@@ -142,7 +135,7 @@ impl Walker<'_, '_> {
                 .into_iter()
                 .map(|(walk, weight)| ParticleView { walk, weight })
                 .collect();
-            observer.step(&StepView {
+            self.observer.step(&StepView {
                 model: &name,
                 path: path_index,
                 start: start_index,
@@ -153,7 +146,7 @@ impl Walker<'_, '_> {
                 resampled: r.resampled,
             });
         };
-        filter::run(fd.scene, path, start, rp, *rng, want, &mut report)
+        filter::run(fd.scene, path, start, rp, self.rng, want, &mut report)
     }
 
     /// Walks the model's paths from a verified placement (`start`: the walk's index among the
