@@ -1,5 +1,5 @@
 //! Benchmarks of the front end (Sect. 1) at camera resolution, 640x480: Canny edges of a
-//! photograph, line segments of those edges, both together, and segments of a Berkeley edge
+//! photograph (gray, or colour channel by channel), line segments of those edges, both together, and segments of a Berkeley edge
 //! map (an ETHZ `*_edges.tif` scaled to 640x480 when the dataset is there, else the synthetic
 //! scene's gradient as a strength map); and a 1280x960 frame and edge map shrunk to 640x480
 //! (`edges.max_side`).
@@ -88,6 +88,23 @@ fn bench_front_end(c: &mut Criterion) {
     };
     g.bench_function("canny_median4", |b| {
         b.iter(|| edges::from_image(black_box(&img), &median))
+    });
+    // Canny on the channels (`edges.colour`), alone and with the preset's median: the
+    // synthetic frame as RGB (the cost does not depend on the colours).
+    let rgb = image::DynamicImage::ImageLuma8(img.clone()).to_rgb8();
+    let colour = contour_grouping::params::EdgeParams {
+        colour: true,
+        ..p.edges.clone()
+    };
+    g.bench_function("canny_colour", |b| {
+        b.iter(|| edges::from_colour_image(black_box(&rgb), &colour))
+    });
+    let colour_median = contour_grouping::params::EdgeParams {
+        median_radius: 4,
+        ..colour.clone()
+    };
+    g.bench_function("canny_colour_median4", |b| {
+        b.iter(|| edges::from_colour_image(black_box(&rgb), &colour_median))
     });
     g.bench_function("segments_of_canny", |b| {
         b.iter(|| segments::fit(black_box(&canny), &p.segments))

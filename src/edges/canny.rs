@@ -1,5 +1,6 @@
-//! Canny's stages (Sect. 1's edge image of a photograph): Gaussian smoothing, Sobel
-//! gradients, non-maximum suppression and the thresholds derived from the image.
+//! Canny's stages (Sect. 1's edge image of a photograph): the median filter before it,
+//! Gaussian smoothing, Sobel gradients, non-maximum suppression and the thresholds derived
+//! from the image.
 
 use image::GrayImage;
 
@@ -66,6 +67,65 @@ pub(super) fn gaussian_blur(img: &GrayImage, sigma: f32) -> GrayImage {
         }
         for (o, &a) in out[y * w..(y + 1) * w].iter_mut().zip(&acc) {
             *o = clamp(a);
+        }
+    }
+    GrayImage::from_raw(w as u32, h as u32, out).expect("w x h pixels")
+}
+
+/// `imageproc::filter::median_filter(img, r, r)` of an 8-bit image, bit for bit: the median
+/// of the `(2r + 1)²` window (the smallest level `v` with at least half the window at or below
+/// it), borders replicated.
+///
+/// Huang's running histogram, as imageproc's, but the median is carried from pixel to pixel
+/// with the count of window pixels below it, so each step moves it by the few levels the
+/// window's change asks rather than scanning the 256 levels again. Row by row: each row's
+/// histogram is built at its first pixel, then slid right one column at a time.
+pub(super) fn median_filter(img: &GrayImage, r: u32) -> GrayImage {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let (r, src) = (r as usize, img.as_raw());
+    let n = ((2 * r + 1) * (2 * r + 1)) as u32;
+    let clamp = |v: isize, len: usize| v.clamp(0, len as isize - 1) as usize;
+    let mut out = vec![0u8; w * h];
+    let mut hist = [0u32; 256];
+    for y in 0..h {
+        let rows: Vec<&[u8]> = (0..=2 * r)
+            .map(|i| row(src, w, clamp(y as isize + i as isize - r as isize, h)))
+            .collect();
+        hist.fill(0);
+        for line in &rows {
+            for dx in 0..=2 * r {
+                hist[line[clamp(dx as isize - r as isize, w)] as usize] += 1;
+            }
+        }
+        // The median `m` and the count of window pixels below it.
+        let (mut m, mut below) = (0usize, 0u32);
+        while 2 * (below + hist[m]) < n {
+            below += hist[m];
+            m += 1;
+        }
+        out[y * w] = m as u8;
+        for x in 1..w {
+            let (gone, come) = (
+                clamp(x as isize - r as isize - 1, w),
+                clamp((x + r) as isize, w),
+            );
+            for line in &rows {
+                let (a, b) = (line[gone] as usize, line[come] as usize);
+                hist[a] -= 1;
+                hist[b] += 1;
+                below = below + u32::from(b < m) - u32::from(a < m);
+            }
+            // Down while at least half the window lies below `m`, up while less than half
+            // lies at or below it.
+            while 2 * below >= n {
+                m -= 1;
+                below -= hist[m];
+            }
+            while 2 * (below + hist[m]) < n {
+                below += hist[m];
+                m += 1;
+            }
+            out[y * w + x] = m as u8;
         }
     }
     GrayImage::from_raw(w as u32, h as u32, out).expect("w x h pixels")
@@ -271,6 +331,29 @@ mod tests {
                         gaussian_blur(&img, sigma),
                         imageproc::filter::gaussian_blur_f32(&img, sigma),
                         "{w}x{h}, sigma {sigma}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_median_is_imageprocs_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        // Images narrower and shorter than the window too, where the replicated borders
+        // fill most of it.
+        for (w, h) in [(1, 1), (1, 9), (9, 1), (2, 3), (8, 8), (31, 17), (80, 61)] {
+            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
+            // Few levels in blocks: many ties at the median.
+            let blocky: Vec<u8> = (0..w * h).map(|i| noise[i / 6] & 0xe0).collect();
+            for raw in [noise, blocky] {
+                let img = GrayImage::from_raw(w as u32, h as u32, raw).unwrap();
+                for r in 0..=5 {
+                    assert_eq!(
+                        median_filter(&img, r),
+                        imageproc::filter::median_filter(&img, r, r),
+                        "{w}x{h}, radius {r}"
                     );
                 }
             }

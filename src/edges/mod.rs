@@ -14,7 +14,7 @@ use crate::params::EdgeParams;
 mod canny;
 pub mod thin;
 
-use canny::{canny_thresholds, gaussian_blur, non_maximum_suppression, sobel};
+use canny::{canny_thresholds, gaussian_blur, median_filter, non_maximum_suppression, sobel};
 
 /// Sobel response of a unit step of 255 gray levels: the strength of a Canny edge is its
 /// gradient magnitude divided by this, i.e. roughly its contrast as a fraction of full range.
@@ -101,22 +101,19 @@ pub fn load_image(path: &Path) -> Result<image::DynamicImage> {
     Ok(img)
 }
 
-fn check_size(img: &GrayImage, what: &str) -> Result<()> {
-    if img.width() == 0 || img.height() == 0 {
-        return Err(Error::image(
-            what,
-            format!("{}x{} has no pixels", img.width(), img.height()),
-        ));
+fn check_size((w, h): (u32, u32), what: &str) -> Result<()> {
+    if w == 0 || h == 0 {
+        return Err(Error::image(what, format!("{w}x{h} has no pixels")));
     }
     Ok(())
 }
 
 /// Sect. 1: Canny edges of a gray image.
 ///
-/// A median filter first (`median_radius`, imageproc's), which leaves out texture finer
-/// than its window; then Gaussian smoothing (`blur_sigma`, imageproc's kernel), Sobel
-/// gradients, non-maximum suppression along the quantised gradient direction, hysteresis
-/// with 8-connectivity.
+/// A median filter first (`median_radius`; imageproc's, by a quicker running median), which
+/// leaves out texture finer than its window; then Gaussian smoothing (`blur_sigma`,
+/// imageproc's kernel), Sobel gradients, non-maximum suppression along the quantised
+/// gradient direction, hysteresis with 8-connectivity.
 /// Thresholds are `canny_low`/`canny_high` when given, else derived from the image: the high
 /// threshold is the `canny_high_quantile` of the gradient magnitudes of the pixels that survive
 /// non-maximum suppression (never below `canny_min_high`), the low one `canny_low_ratio` of it.
@@ -124,11 +121,51 @@ fn check_size(img: &GrayImage, what: &str) -> Result<()> {
 /// Departs from `imageproc::edges::canny` (whose sigma is fixed at 1.4 and which returns no
 /// gradient) because the segments need the strength and the thresholds need the gradient.
 pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
-    check_size(img, "input")?;
+    check_size(img.dimensions(), "input")?;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    Ok(canny_of(smoothed_gradient(img, p), w, h, p))
+}
+
+/// [`from_image`] on a colour frame (`edges.colour`): each channel median-filtered,
+/// smoothed and differentiated as a gray image is, and each pixel given the gradient of its
+/// channel of largest magnitude; then the same suppression, thresholds and hysteresis. A
+/// boundary between two regions of one brightness but different hues (a red mug on a green
+/// cloth) is an edge here and is not in the gray image.
+pub fn from_colour_image(img: &image::RgbImage, p: &EdgeParams) -> Result<EdgeMap> {
+    check_size(img.dimensions(), "input")?;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    // Each channel as a gray image, through the same filters (imageproc's colour median is
+    // the median of each channel too).
+    let mut gradients = (0..3).map(|c| {
+        let plane = img.as_raw().iter().skip(c).step_by(3).copied().collect();
+        let plane = GrayImage::from_raw(img.width(), img.height(), plane).expect("w x h");
+        smoothed_gradient(&plane, p)
+    });
+    let mut best = gradients.next().expect("three channels");
+    for g in gradients {
+        for (i, &m) in g.mag.iter().enumerate() {
+            if m > best.mag[i] {
+                (best.gx[i], best.gy[i], best.mag[i]) = (g.gx[i], g.gy[i], m);
+            }
+        }
+    }
+    Ok(canny_of(best, w, h, p))
+}
+
+/// Sobel gradients (`gx`, `gy`) and their magnitude, row-major.
+struct Gradient {
+    gx: Vec<f32>,
+    gy: Vec<f32>,
+    mag: Vec<f32>,
+}
+
+/// The gradient of a gray image after Canny's filters: the median (`median_radius`) and the
+/// Gaussian (`blur_sigma`).
+fn smoothed_gradient(img: &GrayImage, p: &EdgeParams) -> Gradient {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let median;
     let img = if p.median_radius > 0 {
-        median = imageproc::filter::median_filter(img, p.median_radius, p.median_radius);
+        median = median_filter(img, p.median_radius);
         &median
     } else {
         img
@@ -141,11 +178,20 @@ pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
         img
     };
     let (gx, gy, mag) = sobel(src.as_raw(), w, h);
-    let (nms, maxima) = non_maximum_suppression(&gx, &gy, &mag, w, h);
+    Gradient { gx, gy, mag }
+}
+
+/// Canny's last stages on a gradient: non-maximum suppression, the thresholds, hysteresis.
+fn canny_of(g: Gradient, w: usize, h: usize, p: &EdgeParams) -> EdgeMap {
+    let (nms, maxima) = non_maximum_suppression(&g.gx, &g.gy, &g.mag, w, h);
     let (low, high) = canny_thresholds(maxima, p);
     let binary = hysteresis(&nms, w, h, low, high);
-    let strength = mag.iter().map(|m| (m / SOBEL_FULL_STEP).min(1.0)).collect();
-    Ok(EdgeMap { binary, strength })
+    let strength = g
+        .mag
+        .iter()
+        .map(|m| (m / SOBEL_FULL_STEP).min(1.0))
+        .collect();
+    EdgeMap { binary, strength }
 }
 
 /// Sect. 1 with a given edge-strength map (e.g. the Berkeley `*_edges.tif` of ETHZ): values
@@ -153,7 +199,7 @@ pub fn from_image(img: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
 /// through 8-connected pixels at or above `edge_map_low_ratio` of that (hysteresis); the result
 /// is thinned to one pixel ([`thin::thin`], Zhang-Suen).
 pub fn from_edge_map(map: &GrayImage, p: &EdgeParams) -> Result<EdgeMap> {
-    check_size(map, "edge map")?;
+    check_size(map.dimensions(), "edge map")?;
     let (w, h) = (map.width() as usize, map.height() as usize);
     let strength: Vec<f32> = map.as_raw().iter().map(|&v| v as f32 / 255.0).collect();
     let high = p.edge_map_threshold;
