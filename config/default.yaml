@@ -6,6 +6,7 @@
 seed: 1
 
 edges:                      # Sect. 1: gray-level edge image
+  colour: false             # Canny on a colour frame's channels (each pixel's strongest); gray frames as before
   median_radius: 0          # median filter before Canny's smoothing: (2r+1)^2 window (pixels, 0 = none)
   blur_sigma: 1.4           # Gaussian smoothing before Canny (pixels, 0 = none)
   canny_low: null           # Canny low threshold; null = derived from the image

@@ -152,3 +152,41 @@ fn segments_cli_writes_json_and_preview() {
     }
     assert!(!json2.exists());
 }
+
+#[test]
+fn segments_cli_runs_canny_on_the_channels_with_edges_colour() {
+    // A red rectangle on a green ground of the same gray level: its sides are in the
+    // colours only.
+    let dir = common::tempdir();
+    let img = dir.path().join("hues.png");
+    RgbImage::from_fn(80, 60, |x, y| {
+        let inside = (15..65).contains(&x) && (12..48).contains(&y);
+        if inside {
+            Rgb([200, 100, 100])
+        } else {
+            Rgb([100, 130, 100])
+        }
+    })
+    .save(&img)
+    .unwrap();
+    let count = |set: &str| {
+        let json = dir.path().join(format!("{set}.json"));
+        let out = segments_cli(&[
+            "--image".as_ref(),
+            img.as_ref(),
+            "-o".as_ref(),
+            json.as_ref(),
+            "--set".as_ref(),
+            set.as_ref(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        v["segments"].as_array().unwrap().len()
+    };
+    assert_eq!(count("edges.colour=false"), 0);
+    assert_eq!(count("edges.colour=true"), 4);
+}

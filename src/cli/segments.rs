@@ -43,7 +43,10 @@ struct Output<'a> {
 /// Runs the front end and writes the JSON (and the preview).
 pub fn run(args: SegmentsArgs) -> anyhow::Result<()> {
     let params = args.config.load()?;
-    let photo = args.image.as_deref().map(edges::load_gray).transpose()?;
+    let decoded = args.image.as_deref().map(edges::load_image).transpose()?;
+    let photo = decoded.as_ref().map(|i| i.to_luma8());
+    // Its colours, for Canny on the channels (`edges.colour`).
+    let colour = decoded.as_ref().and_then(grouping::region::colour_of);
     let raw = args.edges.as_deref().map(edges::load_gray).transpose()?;
     // The same front end as `detect`, the node and the replay run.
     let input = match (&raw, &photo) {
@@ -57,13 +60,15 @@ pub fn run(args: SegmentsArgs) -> anyhow::Result<()> {
         .as_deref()
         .or(args.image.as_deref())
         .expect("an input");
-    let (map, segs) = grouping::front_end(input, &params).with_context(|| match &args.image {
-        Some(img) if raw.is_some() => format!(
-            "--edges {} with --image {}",
-            source.display(),
-            img.display()
-        ),
-        _ => source.display().to_string(),
+    let (map, segs) = grouping::front_end(input, colour.as_ref(), &params).with_context(|| {
+        match &args.image {
+            Some(img) if raw.is_some() => format!(
+                "--edges {} with --image {}",
+                source.display(),
+                img.display()
+            ),
+            _ => source.display().to_string(),
+        }
     })?;
     let out = Output {
         source: source.display().to_string(),

@@ -336,6 +336,60 @@ mod tests {
     }
 
     #[test]
+    fn canny_on_the_channels_finds_a_boundary_of_two_colours_of_one_brightness() {
+        // A red square on a green ground of the same gray level (the image crate's luma):
+        // the gray image has no step, the red and green channels a large one.
+        let (red, green) = (image::Rgb([200u8, 100, 100]), image::Rgb([100u8, 130, 100]));
+        let rgb = image::RgbImage::from_fn(60, 50, |x, y| {
+            let inside = (15..45).contains(&x) && (10..40).contains(&y);
+            if inside { red } else { green }
+        });
+        let gray = image::DynamicImage::ImageRgb8(rgb.clone()).to_luma8();
+        assert!(gray.pixels().all(|p| p.0[0] == gray.get_pixel(0, 0).0[0]));
+        let p = EdgeParams::default();
+        assert_eq!(from_image(&gray, &p).unwrap().edge_pixels(), 0);
+        let e = from_colour_image(&rgb, &p).unwrap();
+        // The square's sides, away from the corners, and nothing far from them.
+        for y in 14..36 {
+            assert!((13..17).any(|x| e.is_edge(x, y)), "left side, row {y}");
+            assert!((43..47).any(|x| e.is_edge(x, y)), "right side, row {y}");
+        }
+        let near_border = |x: u32, y: u32| {
+            let (x, y) = (x as f64, y as f64);
+            let within = |v: f64, a: f64, b: f64| v >= a - 2.0 && v <= b + 2.0;
+            ((x - 14.5).abs() <= 2.0 || (x - 44.5).abs() <= 2.0) && within(y, 9.5, 39.5)
+                || ((y - 9.5).abs() <= 2.0 || (y - 39.5).abs() <= 2.0) && within(x, 14.5, 44.5)
+        };
+        for (x, y, v) in e.binary.enumerate_pixels() {
+            assert!(v.0[0] == 0 || near_border(x, y), "stray edge at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn canny_on_three_equal_channels_is_canny_on_the_gray_image() {
+        // A textured square: the median, the blur and the derived thresholds all act.
+        let gray = GrayImage::from_fn(80, 70, |x, y| {
+            let inside = (20..60).contains(&x) && (15..55).contains(&y);
+            Luma([if inside { 180 } else { 40 } + if (x * 7 + y * 3) % 11 < 3 { 50 } else { 0 }])
+        });
+        let rgb = image::DynamicImage::ImageLuma8(gray.clone()).to_rgb8();
+        for median_radius in [0, 4] {
+            let p = EdgeParams {
+                colour: true,
+                median_radius,
+                ..EdgeParams::default()
+            };
+            let e = from_image(&gray, &p).unwrap();
+            assert!(e.edge_pixels() > 100);
+            assert_eq!(
+                from_colour_image(&rgb, &p).unwrap(),
+                e,
+                "median {median_radius}"
+            );
+        }
+    }
+
+    #[test]
     fn flat_image_has_no_edges() {
         let img = GrayImage::from_pixel(40, 30, Luma([90]));
         let e = from_image(&img, &EdgeParams::default()).unwrap();

@@ -242,7 +242,13 @@ impl ImageCache<'_> {
             let loaded = dataset.images[image].load_input(self.source)?;
             let edge_map = self.source == super::EdgeSource::Given;
             let input = crate::grouping::FrameInput::gray(&loaded, edge_map);
-            let (_, segs) = crate::grouping::front_end(input, self.params)?;
+            // Canny on the channels (`edges.colour`) reads the photograph's colours.
+            let colour = if self.params.edges.colour && !edge_map {
+                dataset.images[image].load_colour().ok().flatten()
+            } else {
+                None
+            };
+            let (_, segs) = crate::grouping::front_end(input, colour.as_ref(), self.params)?;
             self.segments.insert(image, rasterise(&segs));
         }
         Ok(&self.segments[&image])

@@ -201,14 +201,19 @@ pub struct FrameResult {
 /// thresholded and thinned) and the line segments fitted to it. [`Pipeline::run`] starts
 /// with it; `eval`'s boundary-recall bound and the `segments` command ask it for the same
 /// segments. An image and edge map of different sizes are an error ([`FrameInput::dimensions`]).
+/// With `edges.colour`, Canny runs on `colour` (the frame's colour image) when it is given.
 pub fn front_end(
     input: FrameInput<'_>,
+    colour: Option<&image::RgbImage>,
     p: &Params,
 ) -> Result<(crate::edges::EdgeMap, Vec<Segment>)> {
     input.dimensions()?;
-    let edges = match input {
-        FrameInput::Image(i) => crate::edges::from_image(i, &p.edges)?,
-        FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. } => {
+    let edges = match (input, colour) {
+        (FrameInput::Image(_), Some(c)) if p.edges.colour => {
+            crate::edges::from_colour_image(c, &p.edges)?
+        }
+        (FrameInput::Image(i), _) => crate::edges::from_image(i, &p.edges)?,
+        (FrameInput::EdgeMap(e) | FrameInput::ImageAndEdges { edges: e, .. }, _) => {
             crate::edges::from_edge_map(e, &p.edges)?
         }
     };
@@ -318,7 +323,7 @@ impl Pipeline {
         };
         observer.frame(width, height, image, colour);
         let range = self.radius_range(width, height)?;
-        let (edges, segs) = front_end(input, p)?;
+        let (edges, segs) = front_end(input, colour, p)?;
         observer.edges(&edges.binary);
         observer.segments(&segs);
         let cps = centers::generate(&segs, &p.centers, range);

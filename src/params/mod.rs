@@ -47,6 +47,12 @@ impl Default for Params {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EdgeParams {
+    /// Canny on a colour frame's channels ([`crate::edges::from_colour_image`]): each
+    /// pixel's gradient that of its channel of largest magnitude, so that a boundary between
+    /// two colours of one brightness is an edge. Gray frames, and given edge maps, are as
+    /// before. It costs the filters three times over (off by default; on in
+    /// `config/photos.yaml`).
+    pub colour: bool,
     /// Median filter before Canny's smoothing: the radius `r` of its `(2r + 1)²` window, in
     /// pixels (0 = none). It takes out texture finer than the window (foliage, a mug's print,
     /// wood grain) and keeps the steps between larger regions where they are
@@ -80,6 +86,7 @@ pub struct EdgeParams {
 impl Default for EdgeParams {
     fn default() -> Self {
         EdgeParams {
+            colour: false,
             median_radius: 0,
             blur_sigma: 1.4,
             canny_low: None,
@@ -420,6 +427,7 @@ mod tests {
     fn shipped_photos_preset_changes_only_the_filtering_before_canny() {
         let photos = Params::from_yaml(include_str!("../../config/photos.yaml")).unwrap();
         let mut expected = Params::default();
+        expected.edges.colour = true;
         expected.edges.median_radius = 4;
         expected.edges.canny_high_quantile = 0.7;
         assert_eq!(photos, expected);
