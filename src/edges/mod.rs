@@ -1,5 +1,6 @@
-//! The gray-level edge image of Sect. 1: Canny edges of a photograph, or a given edge-strength
-//! map (the Berkeley boundary maps shipped with ETHZ, `*_edges.tif`) thresholded and thinned.
+//! The gray-level edge image of Sect. 1: Canny edges of a photograph (its gray image, or its
+//! colour channels with `edges.colour`), or a given edge-strength map (the Berkeley boundary
+//! maps shipped with ETHZ, `*_edges.tif`) thresholded and thinned.
 //!
 //! Both paths end in the same [`EdgeMap`]: a one-pixel-thin binary edge image plus a strength
 //! in `0..1` per pixel, which is all the line fitting of [`crate::segments`] reads.
