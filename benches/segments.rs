@@ -1,8 +1,8 @@
 //! Benchmarks of the front end (Sect. 1) at camera resolution, 640x480: Canny edges of a
-//! photograph (gray, or colour channel by channel), line segments of those edges, both together, and segments of a Berkeley edge
-//! map (an ETHZ `*_edges.tif` scaled to 640x480 when the dataset is there, else the synthetic
-//! scene's gradient as a strength map); and a 1280x960 frame and edge map shrunk to 640x480
-//! (`edges.max_side`).
+//! photograph (gray, or colour channel by channel), line segments of those edges, both
+//! together, and segments of a Berkeley edge map (an ETHZ `*_edges.tif` scaled to 640x480 when
+//! the dataset is there, else the synthetic scene's gradient as a strength map); and a
+//! 1280x960 frame and edge map shrunk to 640x480 (`edges.max_side`).
 
 use std::hint::black_box;
 use std::path::PathBuf;

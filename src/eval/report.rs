@@ -239,15 +239,17 @@ impl ImageCache<'_> {
     /// The pixels of all the segments the front end finds in the image's edge map.
     fn segments(&mut self, dataset: &Dataset, image: usize) -> Result<&[[i64; 2]]> {
         if !self.segments.contains_key(&image) {
-            let loaded = dataset.images[image].load_input(self.source)?;
+            let entry = &dataset.images[image];
             let edge_map = self.source == super::EdgeSource::Given;
-            let input = crate::grouping::FrameInput::gray(&loaded, edge_map);
-            // Canny on the channels (`edges.colour`) reads the photograph's colours.
-            let colour = if self.params.edges.colour && !edge_map {
-                dataset.images[image].load_colour().ok().flatten()
+            // Canny on the channels (`edges.colour`) reads the photograph's colours too: the
+            // photograph decoded once for both.
+            let (loaded, colour) = if self.params.edges.colour && !edge_map {
+                let (gray, colour) = entry.load_frame(self.source)?;
+                (gray, colour.ok().flatten())
             } else {
-                None
+                (entry.load_input(self.source)?, None)
             };
+            let input = crate::grouping::FrameInput::gray(&loaded, edge_map);
             let (_, segs) = crate::grouping::front_end(input, colour.as_ref(), self.params)?;
             self.segments.insert(image, rasterise(&segs));
         }
