@@ -32,6 +32,10 @@ pub struct EvalArgs {
     /// Write every detection and the per-class metrics here (JSON).
     #[arg(long, value_name = "RESULTS.json")]
     out: Option<PathBuf>,
+    /// Bootstrap resamples of the images (drawn within each class folder, from `--seed`)
+    /// behind the 90% intervals of the detection rates at 0.4 FPPI; 0: no intervals.
+    #[arg(long, default_value_t = 1000, value_name = "N")]
+    bootstrap: usize,
     /// Fail (exit 1) if the mean detection rate at 0.4 FPPI (IoU 0.5) is below this.
     #[arg(long, value_name = "X")]
     min_mean_dr: Option<f64>,
@@ -98,7 +102,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let report = eval::report::evaluate(&dataset, &run, &classes, &params, source)?;
+    let report = eval::report::evaluate(&dataset, &run, &classes, &params, source, args.bootstrap)?;
     if report.images == 0 {
         let (image, error) = report
             .skipped

@@ -13,6 +13,7 @@
 //! detections, falls below its floor. Raise them as the engine improves (to values it reaches
 //! with a little margin).
 
+pub mod bootstrap;
 pub mod dataset;
 pub mod metrics;
 mod outlines;
@@ -277,10 +278,16 @@ mod tests {
             &[Class::Bottles],
             &params,
             EdgeSource::Canny,
+            100,
         )
         .unwrap();
         assert_eq!(report.edges, EdgeSource::Canny);
         assert_eq!(report.classes[0].dr_at_0_4_fppi, 1.0);
+        // Every resample finds every drawn bottle.
+        assert_eq!(report.classes[0].dr_at_0_4_fppi_interval, Some([1.0, 1.0]));
+        assert_eq!(report.mean.dr_at_0_4_fppi_interval, Some([1.0, 1.0]));
+        assert!(report.table().contains("| 1.000-1.000 |"));
+        assert!(report.table().contains("bootstrap of 100 resamples"));
         assert!(report.table().contains("edges: Canny on the photographs"));
         assert!(report.skipped.is_empty() && !report.table().contains("SKIPPED"));
     }
@@ -326,6 +333,7 @@ mod tests {
             &[Class::Bottles],
             &params,
             EdgeSource::Given,
+            1000,
         )
         .unwrap();
         assert_eq!(
@@ -338,6 +346,15 @@ mod tests {
             "the skipped images' bottles still count"
         );
         assert!((bottles.dr_at_0_4_fppi - 1.0 / 3.0).abs() < 1e-12);
+        // Resampled, the skipped images are drawn as often as the good one and their bottles
+        // stay missed: the good image is left out of about 30% of the draws (rate 0), and
+        // drawn three times (rate 1) in under 5%.
+        let [lo, hi] = bottles.dr_at_0_4_fppi_interval.expect("1000 resamples");
+        assert_eq!(lo, 0.0);
+        assert!(
+            (1.0 / 3.0 - 1e-12..=2.0 / 3.0 + 1e-12).contains(&hi),
+            "{hi}"
+        );
         let named: Vec<(&str, Option<usize>)> = report
             .skipped
             .iter()

@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+use super::bootstrap::{ClassDetections, INTERVAL_LEVEL, Resampling};
 use super::dataset::{Class, Dataset, MatchedOutlines};
 use super::metrics::{
     BoundaryScore, Box4, FPPI_POINTS, IOU_LOOSE, IOU_PASCAL, Scored, boundary_score,
@@ -68,6 +69,9 @@ pub struct ClassReport {
     pub true_positives: usize,
     pub dr_at_0_3_fppi: f64,
     pub dr_at_0_4_fppi: f64,
+    /// The bootstrap's [`INTERVAL_LEVEL`] interval of `dr_at_0_4_fppi` over resamples of the
+    /// set's images ([`super::bootstrap`]); none without resamples.
+    pub dr_at_0_4_fppi_interval: Option<[f64; 2]>,
     /// Detection rate at 0.4 FPPI with the 20% (IoU 0.2) criterion.
     pub dr_at_0_4_fppi_iou20: f64,
     /// Average precision, IoU 0.5.
@@ -88,6 +92,8 @@ pub struct ClassReport {
 pub struct MeanRow {
     pub dr_at_0_3_fppi: f64,
     pub dr_at_0_4_fppi: f64,
+    /// The same resamples' interval of the mean (each resample's mean over the classes).
+    pub dr_at_0_4_fppi_interval: Option<[f64; 2]>,
     pub dr_at_0_4_fppi_iou20: f64,
     pub ap: f64,
     pub boundary_precision: Option<f64>,
@@ -126,6 +132,8 @@ pub struct EvalReport {
     pub stage_ms_median: crate::grouping::StageTimes,
     pub classes: Vec<ClassReport>,
     pub mean: MeanRow,
+    /// Bootstrap resamples behind the intervals (0: none).
+    pub resamples: usize,
     pub detections: Vec<DetectionRecord>,
 }
 
@@ -137,13 +145,16 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 /// Scores a run (from [`super::run_all`]) for `classes`. Outlines are read, and the front
 /// end (with `params` and `source`, those of the run) is run again for its segments, only for
 /// images with a correct detection. The run's skipped images are left out of the FPPI
-/// count, and their instances count as missed.
+/// count, and their instances count as missed. The detection rates at 0.4 FPPI get their
+/// bootstrap intervals from `resamples` resamples of the images drawn from `params.seed`
+/// (none for 0).
 pub fn evaluate(
     dataset: &Dataset,
     run: &EvalRun,
     classes: &[Class],
     params: &Params,
     source: super::EdgeSource,
+    resamples: usize,
 ) -> Result<EvalReport> {
     let pairs = &run.pairs;
     let evaluated = dataset.images.len() - run.skipped.len();
@@ -155,14 +166,34 @@ pub fn evaluate(
     };
     let mut reports = Vec::new();
     let mut records = Vec::new();
+    let mut ranked = Vec::new();
     for &class in classes {
-        let (report, class_records) = evaluate_class(dataset, pairs, evaluated, class, &mut cache)?;
+        let (report, class_records, class_ranked) =
+            evaluate_class(dataset, pairs, evaluated, class, &mut cache)?;
         // A class's correct detections lie in its own images only: their segments are not
         // asked again (and a whole set's would take tens of megabytes).
         cache.segments.clear();
         reports.push(report);
         records.extend(class_records);
+        ranked.push(class_ranked);
     }
+    let mut in_count = vec![true; dataset.images.len()];
+    for (i, _) in &run.skipped {
+        in_count[*i] = false;
+    }
+    let folders: Vec<Class> = dataset.images.iter().map(|e| e.class).collect();
+    let intervals = Resampling::new(&folders, &in_count).detection_rate_intervals(
+        &ranked,
+        FPPI_POINTS[1],
+        resamples,
+        params.seed,
+    );
+    let mean_interval = intervals.as_ref().map(|(per, mean)| {
+        for (r, i) in reports.iter_mut().zip(per) {
+            r.dr_at_0_4_fppi_interval = Some(*i);
+        }
+        *mean
+    });
     let ms: Vec<f64> = pairs.iter().map(|p| p.ms).collect();
     let (ms_per_pair_median, ms_per_pair_p95) = median_p95(&ms);
     let front: Vec<f64> = pairs.iter().map(|p| p.front_end_ms).collect();
@@ -180,6 +211,7 @@ pub fn evaluate(
     let mean_row = MeanRow {
         dr_at_0_3_fppi: m(|r| r.dr_at_0_3_fppi),
         dr_at_0_4_fppi: m(|r| r.dr_at_0_4_fppi),
+        dr_at_0_4_fppi_interval: mean_interval,
         dr_at_0_4_fppi_iou20: m(|r| r.dr_at_0_4_fppi_iou20),
         ap: m(|r| r.ap),
         boundary_precision: mean(reports.iter().filter_map(|r| r.boundary_precision)),
@@ -212,6 +244,7 @@ pub fn evaluate(
         stage_ms_median,
         classes: reports,
         mean: mean_row,
+        resamples,
         detections: records,
     })
 }
@@ -257,14 +290,15 @@ impl ImageCache<'_> {
     }
 }
 
-/// One class's metrics; `images` is the FPPI denominator.
+/// One class's metrics, its detections' records, and the ranking the bootstrap resamples;
+/// `images` is the FPPI denominator.
 fn evaluate_class(
     dataset: &Dataset,
     pairs: &[PairResult],
     images: usize,
     class: Class,
     cache: &mut ImageCache<'_>,
-) -> Result<(ClassReport, Vec<DetectionRecord>)> {
+) -> Result<(ClassReport, Vec<DetectionRecord>, ClassDetections)> {
     // Each image's boxes of this class (none for the other classes' images).
     let truth: Vec<Vec<Box4>> = dataset
         .images
@@ -323,6 +357,7 @@ fn evaluate_class(
         true_positives: strict.matched.iter().filter(|m| m.is_some()).count(),
         dr_at_0_3_fppi: strict.detection_rate_at(FPPI_POINTS[0], images),
         dr_at_0_4_fppi: strict.detection_rate_at(FPPI_POINTS[1], images),
+        dr_at_0_4_fppi_interval: None,
         dr_at_0_4_fppi_iou20: loose.detection_rate_at(FPPI_POINTS[1], images),
         ap: strict.average_precision(),
         boundary_precision: mean(scores.iter().map(|s| s.precision)),
@@ -332,7 +367,8 @@ fn evaluate_class(
         ms_median,
         ms_p95,
     };
-    Ok((report, records))
+    let ranked = ClassDetections::new(&scored, &strict, &truth);
+    Ok((report, records, ranked))
 }
 
 /// The boundary precision / recall of correct detection `d` (matched to box `g`, `bbox`, of
@@ -367,25 +403,34 @@ fn opt(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |v| format!("{v:.3}"))
 }
 
+/// A bootstrap interval as the table prints it.
+fn interval(v: Option<[f64; 2]>) -> String {
+    v.map_or("-".to_string(), |[lo, hi]| format!("{lo:.3}-{hi:.3}"))
+}
+
 impl EvalReport {
     /// The results table (Markdown), with the published baselines beside each class.
     pub fn table(&self) -> String {
         let mut t = String::new();
-        t.push_str(
-            "| class | DR@0.3 | DR@0.4 (IoU .5) | DR@0.4 (IoU .2) | AP | boundary P | boundary R \
-             | ms/pair (median / p95) | Ferrari IJCV09 @0.3 / @0.4 | chamfer @0.3 / @0.4 |\n",
+        let _ = writeln!(
+            t,
+            "| class | DR@0.3 | DR@0.4 (IoU .5) | its {:.0}% interval | DR@0.4 (IoU .2) | AP \
+             | boundary P | boundary R | ms/pair (median / p95) | Ferrari IJCV09 @0.3 / @0.4 \
+             | chamfer @0.3 / @0.4 |",
+            INTERVAL_LEVEL * 100.0
         );
-        t.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+        t.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
         let baseline = |c: Class| BASELINES.iter().find(|b| b.0 == c);
         let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |[a, b]| format!("{a:.3} / {b:.3}"));
         for r in &self.classes {
             let b = baseline(r.class);
             let _ = writeln!(
                 t,
-                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {} | {} |",
+                "| {} | {:.3} | {:.3} | {} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {} | {} |",
                 r.class.name(),
                 r.dr_at_0_3_fppi,
                 r.dr_at_0_4_fppi,
+                interval(r.dr_at_0_4_fppi_interval),
                 r.dr_at_0_4_fppi_iou20,
                 r.ap,
                 opt(r.boundary_precision),
@@ -403,9 +448,10 @@ impl EvalReport {
         let m = &self.mean;
         let _ = writeln!(
             t,
-            "| mean | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {:.3} / {:.3} | |",
+            "| mean | {:.3} | {:.3} | {} | {:.3} | {:.3} | {} | {} | {:.1} / {:.1} | {:.3} / {:.3} | |",
             m.dr_at_0_3_fppi,
             m.dr_at_0_4_fppi,
+            interval(m.dr_at_0_4_fppi_interval),
             m.dr_at_0_4_fppi_iou20,
             m.ap,
             opt(m.boundary_precision),
@@ -421,7 +467,7 @@ impl EvalReport {
              Baselines: published, on all 255 images (this set may be a subset). \
              Front end (edges, segments, center points): median {:.1} ms per pair; then {} \
              (medians). Boundary recall bound, all of the image's segments on the outlines of \
-             the correct detections: {}.",
+             the correct detections: {}. {}",
             self.images,
             self.pairs,
             self.detections.len(),
@@ -438,6 +484,17 @@ impl EvalReport {
                 .chain([format!("mean {}", opt(self.mean.front_end_recall))])
                 .collect::<Vec<_>>()
                 .join(", "),
+            if self.resamples > 0 {
+                format!(
+                    "Intervals: the {:.0}% percentile bootstrap of {} resamples of the images, \
+                     drawn within each class folder (how far another draw of images of the \
+                     same kind could move the rate).",
+                    INTERVAL_LEVEL * 100.0,
+                    self.resamples
+                )
+            } else {
+                "Intervals: none (no resamples).".to_string()
+            },
         );
         if !self.skipped.is_empty() {
             let missed: usize = self.skipped.iter().filter_map(|s| s.missed_instances).sum();
