@@ -32,8 +32,9 @@
 # It is not the default because one of the synthetic scenes' tests fails with it
 # (tests/engine_synth.rs, the bottles with 30% of their outline faded: 7 of 10 scenes
 # grouped, 8 needed), and because it costs time: the median filter about 2.4 ms a 640x480
-# gray frame (`cargo bench --bench segments -- canny`: 9.4 against 7.0 ms for Canny alone),
-# Canny on the colours with it 29.0 ms. ETHZ's own protocol (the given Berkeley edge maps)
+# gray frame (`cargo bench --bench segments -- canny`: 9.4 against 7.0 ms for Canny alone;
+# since the branch-free suppression of 2026-12-25, about 9 against 4.6, Canny alone being
+# quicker on the unfiltered frame's texture), Canny on the colours with it 26-29 ms. ETHZ's own protocol (the given Berkeley edge maps)
 # does not run Canny at all.
 edges:
   colour: true              # the default false (the gray image)

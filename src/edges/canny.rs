@@ -186,6 +186,10 @@ pub(super) fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<
 /// quantised to 4 directions), 0 elsewhere. Ties: strictly greater than the "before"
 /// neighbour, so a plateau two pixels wide keeps one. Also returns the kept magnitudes (all
 /// positive), in no particular order, for the thresholds.
+///
+/// Without branches per pixel: all eight neighbours are read and the direction's pair
+/// selected, since on texture the direction and the verdict change from pixel to pixel and
+/// mispredicted branches had cost about half of Canny's time.
 pub(super) fn non_maximum_suppression(
     gx: &[f32],
     gy: &[f32],
@@ -196,9 +200,8 @@ pub(super) fn non_maximum_suppression(
     // tan(22.5 degrees)
     const T: f32 = 0.414_213_57;
     let mut out = vec![0f32; w * h];
-    let mut maxima = Vec::new();
     if w < 3 || h < 3 {
-        return (out, maxima);
+        return (out, Vec::new());
     }
     for y in 1..h - 1 {
         let (up, mid, down) = (row(mag, w, y - 1), row(mag, w, y), row(mag, w, y + 1));
@@ -206,26 +209,41 @@ pub(super) fn non_maximum_suppression(
         let o = &mut out[y * w..(y + 1) * w];
         for x in 1..w - 1 {
             let m = mid[x];
+            // Flat regions (`m = 0`, never kept) are skipped: a branch the predictor gets
+            // right both in flat regions and in texture, where `m` is seldom 0.
             if m <= 0.0 {
                 continue;
             }
             let (dx, dy) = (rx[x], ry[x]);
             let (ax, ay) = (dx.abs(), dy.abs());
-            let (before, after) = if ay <= T * ax {
-                (mid[x - 1], mid[x + 1])
-            } else if ax <= T * ay {
-                (up[x], down[x])
-            } else if (dx > 0.0) == (dy > 0.0) {
+            // At most one of the two holds when `m > 0` (both would need ax = ay = 0).
+            let horizontal = ay <= T * ax;
+            let vertical = ax <= T * ay;
+            let diagonal = if (dx > 0.0) == (dy > 0.0) {
                 (up[x - 1], down[x + 1])
             } else {
                 (up[x + 1], down[x - 1])
             };
-            if m > before && m >= after {
-                o[x] = m;
-                maxima.push(m);
-            }
+            let across = if vertical { (up[x], down[x]) } else { diagonal };
+            let (before, after) = if horizontal {
+                (mid[x - 1], mid[x + 1])
+            } else {
+                across
+            };
+            // `&`, not `&&`: both comparisons, no branch between them.
+            o[x] = if (m > before) & (m >= after) { m } else { 0.0 };
         }
     }
+    // The kept magnitudes, gathered without a branch per pixel: each is written at the next
+    // slot, which advances only past a kept one (the last write goes to the spare slot).
+    let kept = out.iter().filter(|&&v| v > 0.0).count();
+    let mut maxima = vec![0f32; kept + 1];
+    let mut n = 0;
+    for &v in &out {
+        maxima[n] = v;
+        n += (v > 0.0) as usize;
+    }
+    maxima.truncate(kept);
     (out, maxima)
 }
 
