@@ -187,8 +187,8 @@ pub(super) fn sobel(src: &[u8], w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<
 /// neighbour, so a plateau two pixels wide keeps one. Also returns the kept magnitudes (all
 /// positive), in no particular order, for the thresholds.
 ///
-/// Without branches per pixel: all eight neighbours are read and the direction's pair
-/// selected, since on texture the direction and the verdict change from pixel to pixel and
+/// Without a branch on a pixel's direction or verdict: all eight neighbours are read and the
+/// direction's pair selected, since on texture both change from pixel to pixel and the
 /// mispredicted branches had cost about half of Canny's time.
 pub(super) fn non_maximum_suppression(
     gx: &[f32],
@@ -235,7 +235,8 @@ pub(super) fn non_maximum_suppression(
         }
     }
     // The kept magnitudes, gathered without a branch per pixel: each is written at the next
-    // slot, which advances only past a kept one (the last write goes to the spare slot).
+    // slot, which advances only past a kept one (writes after the last kept one go to the
+    // spare slot).
     let kept = out.iter().filter(|&&v| v > 0.0).count();
     let mut maxima = vec![0f32; kept + 1];
     let mut n = 0;
