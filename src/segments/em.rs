@@ -84,6 +84,14 @@ pub fn refine(
         .collect()
 }
 
+/// `exp(a)`, without calling `exp` where it would underflow to 0 anyway: a pixel far from
+/// a neighbouring line gives exponents in the thousands, and libm's underflow path is slow.
+#[inline]
+fn responsibility(a: f64) -> f64 {
+    // Below about −745.13 `exp` returns +0 (round to nearest); the subnormals above are kept.
+    if a < -746.0 { 0.0 } else { a.exp() }
+}
+
 impl<'a> State<'a> {
     fn from_runs(pts: &'a [[f64; 2]], closed: bool, runs: &[Vec<usize>]) -> Self {
         let n = pts.len();
@@ -160,7 +168,7 @@ impl<'a> State<'a> {
             let mut total = outlier;
             for (slot, k) in cand.iter().enumerate() {
                 if let Some(k) = *k {
-                    r[slot] = (-self.seg_dist2(k, q) * inv).exp();
+                    r[slot] = responsibility(-self.seg_dist2(k, q) * inv);
                     total += r[slot];
                 }
             }
@@ -347,6 +355,20 @@ fn merge_collinear(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn responsibilities_are_exp_bit_for_bit_where_it_underflows_too() {
+        for a in [
+            0.0, -1.0, -700.0, -708.5, -745.0, -745.13, -745.2, -746.0, -800.0, -1e9,
+        ] {
+            assert_eq!(responsibility(a).to_bits(), a.exp().to_bits(), "{a}");
+        }
+        let mut a = -740.0;
+        while a > -750.0 {
+            assert_eq!(responsibility(a).to_bits(), a.exp().to_bits(), "{a}");
+            a -= 0.001;
+        }
+    }
 
     #[test]
     fn a_chain_too_small_to_support_a_segment_gives_none() {
