@@ -307,15 +307,27 @@ mod tests {
         [gx, gy, mag, out]
     }
 
+    /// A `w` x `h` image of noise, and one of its values in blocks of `block` pixels cut to
+    /// the bits of `mask` (few levels: ties, plateaus, sums at a clamp's ends).
+    fn noise_and_blocks(
+        rng: &mut rand_chacha::ChaCha8Rng,
+        (w, h): (usize, usize),
+        block: usize,
+        mask: u8,
+    ) -> [Vec<u8>; 2] {
+        use rand::Rng;
+        let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
+        let blocky = (0..w * h).map(|i| noise[i / block] & mask).collect();
+        [noise, blocky]
+    }
+
     #[test]
     fn sobel_and_suppression_equal_the_per_pixel_reference() {
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         for (w, h) in [(1, 1), (1, 5), (5, 1), (2, 2), (3, 3), (17, 9), (64, 48)] {
             // Noise, and blocks of it, so that ties and plateaus occur too.
-            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
-            let blocky: Vec<u8> = (0..w * h).map(|i| noise[i / 7] & 0xc0).collect();
-            for src in [noise, blocky] {
+            for src in noise_and_blocks(&mut rng, (w, h), 7, 0xc0) {
                 let (gx, gy, mag) = sobel(&src, w, h);
                 let (nms, mut maxima) = non_maximum_suppression(&gx, &gy, &mag, w, h);
                 let mut positive: Vec<f32> = nms.iter().copied().filter(|&v| v > 0.0).collect();
@@ -333,16 +345,13 @@ mod tests {
 
     #[test]
     fn the_blur_is_imageprocs_gaussian_bit_for_bit() {
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         // Images narrower and shorter than the kernel too (both of imageproc's code paths).
         for (w, h) in [(1, 1), (1, 7), (7, 1), (3, 4), (9, 9), (40, 23), (97, 64)] {
-            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
-            // Blocks of white and black: sums at the clamp's ends.
-            let blocky: Vec<u8> = (0..w * h)
-                .map(|i| noise[i / 5] & 0x80)
-                .map(|v| v | (v >> 1))
-                .collect();
+            // Blocks of white and black (0x80 spread to 0xc0): sums at the clamp's ends.
+            let [noise, mut blocky] = noise_and_blocks(&mut rng, (w, h), 5, 0x80);
+            blocky.iter_mut().for_each(|v| *v |= *v >> 1);
             for raw in [noise, blocky] {
                 let img = GrayImage::from_raw(w as u32, h as u32, raw).unwrap();
                 for sigma in [0.3, 0.8, 1.0, 1.4, 2.0, 3.2, 5.5] {
@@ -358,15 +367,13 @@ mod tests {
 
     #[test]
     fn the_median_is_imageprocs_bit_for_bit() {
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         // Images narrower and shorter than the window too, where the replicated borders
         // fill most of it.
         for (w, h) in [(1, 1), (1, 9), (9, 1), (2, 3), (8, 8), (31, 17), (80, 61)] {
-            let noise: Vec<u8> = (0..w * h).map(|_| rng.random()).collect();
             // Few levels in blocks: many ties at the median.
-            let blocky: Vec<u8> = (0..w * h).map(|i| noise[i / 6] & 0xe0).collect();
-            for raw in [noise, blocky] {
+            for raw in noise_and_blocks(&mut rng, (w, h), 6, 0xe0) {
                 let img = GrayImage::from_raw(w as u32, h as u32, raw).unwrap();
                 for r in 0..=5 {
                     assert_eq!(
