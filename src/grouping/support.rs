@@ -178,6 +178,28 @@ impl<'a> SegmentGrid<'a> {
             .fold(0.0, |best: f64, e| best.max(e.support(q, tau)))
     }
 
+    /// [`SegmentGrid::point_support`] of `q` for each of the unit tangents `ts`, the cells'
+    /// segments gathered, and each one's distance taken, once for all of them (the same
+    /// values, bit for bit).
+    pub fn point_supports<const N: usize>(
+        &self,
+        q: [f64; 2],
+        ts: &[[f64; 2]; N],
+        tau: f64,
+        sin_tol: f64,
+    ) -> [f64; N] {
+        let mut best = [0.0f64; N];
+        for e in self.entries_near(q, tau) {
+            let mut support = None;
+            for (b, &t) in best.iter_mut().zip(ts) {
+                if !e.turned(t, sin_tol) {
+                    *b = b.max(*support.get_or_insert_with(|| e.support(q, tau)));
+                }
+            }
+        }
+        best
+    }
+
     /// Calls `f` with every segment that backs a point `q` with unit tangent `t`: within
     /// `tau` of it, orientation within the tolerance (a segment may come more than once).
     pub fn backing(
@@ -376,6 +398,12 @@ mod tests {
                 .map(|s| 1.0 - crate::centers::point_segment_distance(q, s) / tau)
                 .fold(0.0, f64::max);
             assert_eq!(grid.point_support(q, t, tau, 0.5), brute, "at {q:?}");
+            // Several tangents at once: each one's own query, bit for bit.
+            let ts = [t, [-t[1], t[0]], [1.0, 0.0], [0.0, 1.0]];
+            let many = grid.point_supports(q, &ts, tau, 0.5);
+            for (t, got) in ts.iter().zip(many) {
+                assert_eq!(got, grid.point_support(q, *t, tau, 0.5), "at {q:?}, {t:?}");
+            }
             // Shifted queries gather once and agree with one query per shift, bit for bit.
             let offsets: Vec<[f64; 2]> = (0..9)
                 .map(|_| [rng.random_range(-12.0..12.0), rng.random_range(-12.0..12.0)])

@@ -154,12 +154,14 @@ pub fn part_score(supports: &[f64], c: f64, parts: usize, power: f64) -> f64 {
     }
     let parts = parts.clamp(1, n);
     let norm = (1.0 - c).max(1e-6);
+    // `powf(1)` is the identity, bit for bit: the plain mean (the default) skips the calls.
+    let pow = |x: f64, e: f64| if power == 1.0 { x } else { x.powf(e) };
     let mut acc = 0.0;
     for k in 0..parts {
         let s = mean(&supports[arc(k, n, parts)]);
-        acc += ((s - c) / norm).max(0.0).powf(power);
+        acc += pow(((s - c) / norm).max(0.0), power);
     }
-    (acc / parts as f64).powf(1.0 / power)
+    pow(acc / parts as f64, 1.0 / power)
 }
 
 /// Support expected from clutter alone inside `bbox`: the mean support of an 8x8 grid of
@@ -185,8 +187,8 @@ pub fn clutter_support(grid: &SegmentGrid<'_>, bbox: [f64; 4], tau: f64, sin_tol
                 bbox[0] + (ix as f64 + 0.5) / g as f64 * (bbox[2] - bbox[0]),
                 bbox[1] + (iy as f64 + 0.5) / g as f64 * (bbox[3] - bbox[1]),
             ];
-            for d in dirs {
-                sum += grid.point_support(q, d, tau, sin_tol);
+            for s in grid.point_supports(q, &dirs, tau, sin_tol) {
+                sum += s;
             }
         }
     }
