@@ -13,7 +13,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::metrics::{Box4, Matching, Scored};
+use super::metrics::{Box4, Matching, Scored, true_positives_within};
 
 /// Coverage of the intervals reported: the 5th to the 95th percentile of the resampled rates.
 pub const INTERVAL_LEVEL: f64 = 0.9;
@@ -53,22 +53,12 @@ impl ClassDetections {
         if positives == 0 || images == 0 {
             return 0.0;
         }
-        // As `Matching::detection_rate_at`: the most true positives of any prefix whose false
-        // positives stay within the allowance (true positives only grow along the order).
-        let allowed = fppi * images as f64 + 1e-9;
-        let (mut tp, mut fp) = (0u64, 0u64);
-        for &(image, correct) in &self.ranked {
-            let c = counts[image] as u64;
-            if correct {
-                tp += c;
-            } else {
-                fp += c;
-                if fp as f64 > allowed {
-                    break;
-                }
-            }
-        }
-        tp as f64 / positives as f64
+        // As `Matching::detection_rate_at`, each detection counted as often as its image.
+        let ranked = self
+            .ranked
+            .iter()
+            .map(|&(image, correct)| (counts[image] as u64, correct));
+        true_positives_within(ranked, fppi * images as f64) as f64 / positives as f64
     }
 }
 

@@ -93,6 +93,28 @@ pub fn match_detections(dets: &[Scored], truth: &[Vec<Box4>], min_iou: f64) -> M
     }
 }
 
+/// The most true positives of any prefix of `ranked` (detections in score order, each
+/// `(times counted, correct)`) whose false positives stay within `allowed`: the DR/FPPI
+/// curve read at `allowed` false positives (true positives only grow along the order).
+pub(super) fn true_positives_within(
+    ranked: impl IntoIterator<Item = (u64, bool)>,
+    allowed: f64,
+) -> u64 {
+    let allowed = allowed + 1e-9;
+    let (mut tp, mut fp) = (0u64, 0u64);
+    for (times, correct) in ranked {
+        if correct {
+            tp += times;
+        } else {
+            fp += times;
+            if fp as f64 > allowed {
+                break;
+            }
+        }
+    }
+    tp
+}
+
 impl Matching {
     /// Cumulative (true positives, false positives) after each detection in score order.
     pub fn cumulative(&self) -> Vec<(usize, usize)> {
@@ -116,15 +138,8 @@ impl Matching {
         if self.positives == 0 || images == 0 {
             return 0.0;
         }
-        let allowed = fppi * images as f64 + 1e-9;
-        let best = self
-            .cumulative()
-            .into_iter()
-            .filter(|&(_, fp)| fp as f64 <= allowed)
-            .map(|(tp, _)| tp)
-            .max()
-            .unwrap_or(0);
-        best as f64 / self.positives as f64
+        let ranked = self.order.iter().map(|&d| (1, self.matched[d].is_some()));
+        true_positives_within(ranked, fppi * images as f64) as f64 / self.positives as f64
     }
 
     /// Average precision: the area under the precision/recall curve with precision made
