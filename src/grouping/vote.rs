@@ -162,6 +162,60 @@ fn rotations(axis: [f64; 2], u: [f64; 2], cos_max: f64, mut f: impl FnMut(f64, f
     }
 }
 
+/// Center axes are bucketed by orientation (mod π) into this many buckets of equal width.
+const AXIS_BUCKETS: usize = 32;
+
+/// For each bucket of center-axis orientations, the readings whose direction can lie within
+/// `max_rotation` of an axis in it ([`rotations`] passes no other), in their own order, so
+/// that a center's votes are cast as they would be over all readings: the same bins, summed
+/// in the same order.
+struct ByAxis {
+    /// The readings of bucket `b` are `reads[starts[b]..starts[b + 1]]`.
+    starts: Vec<u32>,
+    reads: Vec<u32>,
+}
+
+impl ByAxis {
+    /// The buckets over `readings`; `None` when a bucket would hold every reading anyway.
+    fn of(readings: &[Reading], max_rot: f64) -> Option<Self> {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let w = PI / AXIS_BUCKETS as f64;
+        // An axis lies within w/2 of its bucket's middle, so a reading within `max_rot` of
+        // it lies within `max_rot + w/2` of the middle; the margin covers rounding (the
+        // exact test is still [`rotations`]').
+        let reach = max_rot + 0.5 * w + 1e-6;
+        if reach >= FRAC_PI_2 {
+            return None;
+        }
+        let phis: Vec<f64> = readings
+            .iter()
+            .map(|rd| rd.u[1].atan2(rd.u[0]).rem_euclid(PI))
+            .collect();
+        let mut starts = vec![0u32];
+        let mut reads = Vec::new();
+        for b in 0..AXIS_BUCKETS {
+            let mid = (b as f64 + 0.5) * w;
+            for (i, &phi) in phis.iter().enumerate() {
+                // Distance between the two orientations, mod π.
+                let d = (phi - mid).rem_euclid(PI);
+                if d.min(PI - d) <= reach {
+                    reads.push(i as u32);
+                }
+            }
+            starts.push(reads.len() as u32);
+        }
+        Some(ByAxis { starts, reads })
+    }
+
+    /// The readings a center with unit axis `axis` can vote through.
+    fn for_axis(&self, axis: [f64; 2]) -> &[u32] {
+        use std::f64::consts::PI;
+        let a = axis[1].atan2(axis[0]).rem_euclid(PI);
+        let b = ((a * (AXIS_BUCKETS as f64 / PI)) as usize).min(AXIS_BUCKETS - 1);
+        &self.reads[self.starts[b] as usize..self.starts[b + 1] as usize]
+    }
+}
+
 fn readings(model: &ShapeModel) -> Vec<Reading> {
     let mref = [model.width / 2.0, model.height / 2.0];
     let mut out = Vec::new();
@@ -202,6 +256,11 @@ pub fn placements(
     let max_rot = p.filter.max_rotation_deg.to_radians();
     let cos_max = max_rot.min(std::f64::consts::PI).cos();
     let reads = readings(model);
+    let by_axis = ByAxis::of(&reads, max_rot);
+    let every: Vec<u32> = match by_axis {
+        Some(_) => Vec::new(),
+        None => (0..reads.len() as u32).collect(),
+    };
     let lstep = d.vote_scale_step.ln();
     let l0 = range[0].max(1e-9).ln();
     // Position bins are `vote_cell` of the placed model's height at the bin's scale.
@@ -242,7 +301,8 @@ pub fn placements(
     for c in centers {
         // A zero radius (ln = −∞) never gets to vote: its scale is below the range.
         let ln_r = c.r.ln();
-        for rd in &reads {
+        let some = by_axis.as_ref().map_or(&every[..], |b| b.for_axis(c.axis));
+        for rd in some.iter().map(|&i| &reads[i as usize]) {
             let s = c.r / rd.r;
             if s < range[0] || s > range[1] {
                 continue;
@@ -446,6 +506,55 @@ mod tests {
         big.entry((0, 7, 9)).w += 2.0;
         assert_eq!(big.get((0, 7, 9)).map(|b| b.w), Some(2.0));
         assert_eq!(big.keys(), vec![(0, 7, 9)]);
+    }
+
+    /// A center's axis bucket lists, in their own order, every reading [`rotations`] lets it
+    /// vote through (so its votes are cast as over all readings), and leaves most others out.
+    #[test]
+    fn axis_buckets_hold_every_reading_a_center_votes_through() {
+        let p = Params::default();
+        for name in ["bottle", "mug"] {
+            let m = model::build_builtin(name, &p.model).unwrap();
+            let reads = readings(&m);
+            for max_deg in [5.0f64, 30.0, 60.0] {
+                let max_rot = max_deg.to_radians();
+                let by = ByAxis::of(&reads, max_rot).expect("buckets below a right angle");
+                let mut listed = 0;
+                // Axes spread round the circle, and either side of every bucket's border.
+                let w = std::f64::consts::PI / AXIS_BUCKETS as f64;
+                let borders = (0..2 * AXIS_BUCKETS)
+                    .flat_map(|b| [-1e-12, 0.0, 1e-12].map(|e| b as f64 * w + e));
+                for a in (0..3600)
+                    .map(|i| i as f64 * 0.1f64.to_radians())
+                    .chain(borders)
+                {
+                    let axis = [a.cos(), a.sin()];
+                    let some = by.for_axis(axis);
+                    assert!(
+                        some.windows(2).all(|p| p[0] < p[1]),
+                        "in the readings' order"
+                    );
+                    listed += some.len();
+                    for (i, rd) in reads.iter().enumerate() {
+                        let mut votes = 0;
+                        rotations(axis, rd.u, max_rot.cos(), |_, _| votes += 1);
+                        assert!(
+                            votes == 0 || some.contains(&(i as u32)),
+                            "{name}, {max_deg}°: axis {a} misses reading {i}"
+                        );
+                    }
+                }
+                let n = 3600 + 6 * AXIS_BUCKETS;
+                let share = listed as f64 / (n * reads.len()) as f64;
+                let bound = 2.0 * (max_rot + w) / std::f64::consts::PI;
+                assert!(
+                    share <= bound,
+                    "{name}, {max_deg}°: {share} of the readings listed"
+                );
+            }
+            // From a right angle on every reading can pass: no buckets.
+            assert!(ByAxis::of(&reads, 89f64.to_radians()).is_none());
+        }
     }
 
     /// Center points of the model's own outline, drawn as segments at a known placement,
