@@ -128,6 +128,19 @@ pub(crate) fn floor_i64(v: f64) -> i64 {
     if t as f64 > v { t.saturating_sub(1) } else { t }
 }
 
+/// `v.round() as i64` (halves away from zero) without the library call `round` is on the
+/// baseline x86-64 target: the fraction `v − trunc(v)` is exact, so it is compared with one
+/// half as the library does. `as` saturates (and takes `NaN` to 0) as it does on `round`'s
+/// value.
+#[inline]
+pub(crate) fn round_i64(v: f64) -> i64 {
+    let t = v as i64;
+    let f = v - t as f64;
+    // Without branches: the fraction is a coin toss to the predictor.
+    t.saturating_add((f >= 0.5) as i64)
+        .saturating_sub((f <= -0.5) as i64)
+}
+
 /// `ceil(v)`, as [`floor`].
 #[inline]
 pub(crate) fn ceil(v: f64) -> f64 {
@@ -471,6 +484,26 @@ mod tests {
             assert_eq!(floor_i64(v), v.floor() as i64, "floor_i64({v})");
         }
         assert_eq!(floor_i64(f64::NAN), 0);
+        let mut halves: Vec<f64> = (-40..40).map(|k| k as f64 * 0.5).collect();
+        halves.extend([
+            0.49999999999999994,
+            -0.49999999999999994,
+            4503599627370495.5,
+        ]);
+        halves.extend([
+            2f64.powi(52) + 1.0,
+            2f64.powi(53) + 2.0,
+            1e19,
+            -1e19,
+            1e300,
+            -1e300,
+        ]);
+        halves.extend([f64::INFINITY, f64::NEG_INFINITY, -0.0, f64::MIN_POSITIVE]);
+        halves.extend((0..10_000).map(|_| rng.random_range(-1e4..1e4)));
+        for v in halves {
+            assert_eq!(round_i64(v), v.round() as i64, "round_i64({v})");
+        }
+        assert_eq!(round_i64(f64::NAN), 0);
         for v in [0.0, 0.5, 15.99, 16.0, 4096.25, 9.3e18, 1e300] {
             assert_eq!(
                 trunc_index(v).min(1 << 40),

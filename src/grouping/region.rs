@@ -9,6 +9,7 @@
 use image::{GrayImage, Luma, RgbImage};
 use imageproc::distance_transform::euclidean_squared_distance_transform;
 
+use crate::centers::round_i64;
 use crate::segments::Segment;
 
 /// The colour image the contrast reads from a decoded image: `None` for a gray one, which
@@ -167,8 +168,9 @@ impl<'a> ColourModel<'a> {
     /// The log-ratio at pixel `p` (rounded; clamped into the image).
     pub fn at(&self, p: [f64; 2]) -> f64 {
         let (w, h) = (self.colour.width(), self.colour.height());
-        let x = (p[0].round().max(0.0) as u32).min(w - 1);
-        let y = (p[1].round().max(0.0) as u32).min(h - 1);
+        // The nearest pixel, clamped to the image.
+        let x = round_i64(p[0]).clamp(0, w as i64 - 1) as u32;
+        let y = round_i64(p[1]).clamp(0, h as i64 - 1) as u32;
         self.log_ratio[bin(self.colour.get_pixel(x, y))]
     }
 
