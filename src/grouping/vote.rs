@@ -181,8 +181,8 @@ impl ByAxis {
         use std::f64::consts::{FRAC_PI_2, PI};
         let w = PI / AXIS_BUCKETS as f64;
         // An axis lies within w/2 of its bucket's middle, so a reading within `max_rot` of
-        // it lies within `max_rot + w/2` of the middle; the margin covers rounding (the
-        // exact test is still [`rotations`]').
+        // it lies within `max_rot + w/2` of the middle; the margin covers rounding (each
+        // vote is still decided by `rotations`).
         let reach = max_rot + 0.5 * w + 1e-6;
         if reach >= FRAC_PI_2 {
             return None;
