@@ -176,17 +176,15 @@ struct ByAxis {
 }
 
 impl ByAxis {
-    /// The buckets over `readings`; `None` when a bucket would hold every reading anyway.
-    fn of(readings: &[Reading], max_rot: f64) -> Option<Self> {
-        use std::f64::consts::{FRAC_PI_2, PI};
+    /// The buckets over `readings` (from a right angle on, each lists every reading: two
+    /// orientations are never more than a right angle apart).
+    fn of(readings: &[Reading], max_rot: f64) -> Self {
+        use std::f64::consts::PI;
         let w = PI / AXIS_BUCKETS as f64;
         // An axis lies within w/2 of its bucket's middle, so a reading within `max_rot` of
         // it lies within `max_rot + w/2` of the middle; the margin covers rounding (each
         // vote is still decided by `rotations`).
         let reach = max_rot + 0.5 * w + 1e-6;
-        if reach >= FRAC_PI_2 {
-            return None;
-        }
         let phis: Vec<f64> = readings
             .iter()
             .map(|rd| rd.u[1].atan2(rd.u[0]).rem_euclid(PI))
@@ -204,7 +202,7 @@ impl ByAxis {
             }
             starts.push(reads.len() as u32);
         }
-        Some(ByAxis { starts, reads })
+        ByAxis { starts, reads }
     }
 
     /// The readings a center with unit axis `axis` can vote through.
@@ -257,10 +255,6 @@ pub fn placements(
     let cos_max = max_rot.min(std::f64::consts::PI).cos();
     let reads = readings(model);
     let by_axis = ByAxis::of(&reads, max_rot);
-    let every: Vec<u32> = match by_axis {
-        Some(_) => Vec::new(),
-        None => (0..reads.len() as u32).collect(),
-    };
     let lstep = d.vote_scale_step.ln();
     let l0 = range[0].max(1e-9).ln();
     // Position bins are `vote_cell` of the placed model's height at the bin's scale.
@@ -301,8 +295,7 @@ pub fn placements(
     for c in centers {
         // A zero radius (ln = −∞) never gets to vote: its scale is below the range.
         let ln_r = c.r.ln();
-        let some = by_axis.as_ref().map_or(&every[..], |b| b.for_axis(c.axis));
-        for rd in some.iter().map(|&i| &reads[i as usize]) {
+        for rd in by_axis.for_axis(c.axis).iter().map(|&i| &reads[i as usize]) {
             let s = c.r / rd.r;
             if s < range[0] || s > range[1] {
                 continue;
@@ -518,7 +511,7 @@ mod tests {
             let reads = readings(&m);
             for max_deg in [5.0f64, 30.0, 60.0] {
                 let max_rot = max_deg.to_radians();
-                let by = ByAxis::of(&reads, max_rot).expect("buckets below a right angle");
+                let by = ByAxis::of(&reads, max_rot);
                 let mut listed = 0;
                 // Axes spread round the circle, and either side of every bucket's border.
                 let w = std::f64::consts::PI / AXIS_BUCKETS as f64;
@@ -552,8 +545,13 @@ mod tests {
                     "{name}, {max_deg}°: {share} of the readings listed"
                 );
             }
-            // From a right angle on every reading can pass: no buckets.
-            assert!(ByAxis::of(&reads, 89f64.to_radians()).is_none());
+            // From a right angle on every reading can pass: every bucket lists them all.
+            let all: Vec<u32> = (0..reads.len() as u32).collect();
+            let wide = ByAxis::of(&reads, 89f64.to_radians());
+            for b in 0..AXIS_BUCKETS {
+                let a = (b as f64 + 0.5) * std::f64::consts::PI / AXIS_BUCKETS as f64;
+                assert_eq!(wide.for_axis([a.cos(), a.sin()]), &all[..], "bucket {b}");
+            }
         }
     }
 
